@@ -1,0 +1,1 @@
+"""ROS-free core (no rclpy, no *_msgs imports)."""

@@ -1,0 +1,21 @@
+# Progress of the simulated base executing a plan (published on /task_status).
+
+uint8 IDLE=0
+uint8 RUNNING=1
+uint8 DONE=2
+uint8 ABORTED=3
+
+std_msgs/Header header
+uint8 state
+# The formula being executed.
+string ltl
+# Waypoint the base is at (or last reached).
+string current_waypoint
+# Waypoints reached so far in this plan, in order.
+string[] visited
+# Automaton state after the last waypoint reached (-1 when no automaton is tracked).
+int32 automaton_state
+# "satisfied", "owed" (still needs more) or "violated".
+string progress
+# Human-readable detail (why aborted, what is still owed).
+string message

@@ -1,0 +1,1 @@
+"""ROS-free core of the semantic map package (no rclpy, no *_msgs imports)."""
