@@ -10,6 +10,12 @@ if [ ! -x "$LANG2LTL2_ROOT/.venv/bin/python" ]; then
   return 1 2>/dev/null || exit 1
 fi
 
+# A full ROS 2 Jazzy install, when present, comes first (its rclpy, its ros2 command).
+if [ -f /opt/ros/jazzy/setup.bash ] && [ -z "${ROS_DISTRO:-}" ]; then
+  # shellcheck disable=SC1091
+  . /opt/ros/jazzy/setup.bash
+fi
+
 # A real ROS install's ros2 wins; remember whether one was on PATH before the venv.
 if [ -z "${LANG2LTL2_REAL_ROS2+x}" ]; then
   LANG2LTL2_REAL_ROS2="$(command -v ros2 2>/dev/null || true)"
@@ -18,8 +24,11 @@ fi
 
 # shellcheck disable=SC1091
 . "$LANG2LTL2_ROOT/.venv/bin/activate"
-export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
-export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
+if [ -z "${ROS_DISTRO:-}" ]; then
+  # ROS 2 from the venv's wheels: the venv is the underlay.
+  export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+  export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
+fi
 if [ -f "$LANG2LTL2_ROOT/ros2_ws/install/local_setup.bash" ]; then
   # shellcheck disable=SC1091
   . "$LANG2LTL2_ROOT/ros2_ws/install/local_setup.bash"

@@ -1,0 +1,59 @@
+"""Build a grounding pipeline from backend choices: one place for the wiring of the steps."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+from semantic_map.core.model import SemanticMap
+
+from lang2ltl2_grounding.core.pipeline import GroundingPipeline
+
+__all__ = ["BackendChoice", "build_pipeline"]
+
+
+@dataclass(frozen=True)
+class BackendChoice:
+    """Which backend each learned step uses ("embedded" or "remote"), with its options."""
+
+    srer: str = "embedded"
+    lt: str = "embedded"
+    embeddings: str = "embedded"
+    options: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+def build_pipeline(
+    semantic_map: SemanticMap,
+    backends: BackendChoice | None = None,
+    top_k: int = 10,
+    max_distance_m: float = 50.0,
+) -> GroundingPipeline:
+    """Return a GroundingPipeline over the map with the chosen backends."""
+    from lang2ltl2_grounding.core.embeddings import make_embedder
+    from lang2ltl2_grounding.core.lt.translator import make_translator
+    from lang2ltl2_grounding.core.reg import LandmarkRanker
+    from lang2ltl2_grounding.core.spg import ground_predicate
+    from lang2ltl2_grounding.core.srer import make_recognizer
+
+    choice = backends or BackendChoice()
+    embedder = make_embedder(choice.embeddings, **choice.options.get("embeddings", {}))
+    landmarks = list(semantic_map.landmarks.values())
+    return GroundingPipeline(
+        recognizer=make_recognizer(choice.srer, **choice.options.get("srer", {})),
+        translator=make_translator(choice.lt, **choice.options.get("lt", {})),
+        ranker=LandmarkRanker(landmarks, embedder),
+        grounder=partial(
+            _ground, landmarks=landmarks, max_distance_m=max_distance_m,
+            ground_predicate=ground_predicate, embedder=embedder),
+        map_name=semantic_map.name,
+        top_k=top_k,
+    )
+
+
+def _ground(predicate: Any, figure_candidates: Any, ground_candidates: Any, robot_xy: Any,
+            *, landmarks: Any, max_distance_m: float, ground_predicate: Any,
+            embedder: Any) -> Any:
+    return ground_predicate(
+        predicate, figure_candidates, ground_candidates, landmarks, robot_xy,
+        max_distance_m=max_distance_m)

@@ -1,0 +1,430 @@
+"""The Lang2LTL lifted dataset: loading, tokenization, fixed splits and training augmentation.
+
+Data: ``data/lang2ltl/symbolic_batch12_noperm.csv`` (Lang2LTL, MIT; see the README next to it),
+1,156 lifted commands over the symbols ``a b c d h`` with formulas in Lang2LTL's prefix
+notation, 15 temporal patterns.
+
+Splits (all fixed and documented; see ``utterance_split`` and ``formula_split``):
+
+* utterance split, seeds 0-4: the *distinct* utterances are shuffled with ``random.Random(seed)``
+  and cut 80/10/10 into train/validation/test, so no test utterance is ever seen in training.
+* formula-holdout split: every row whose (pattern, number of propositions) is in
+  ``HELD_OUT_FORMULAS`` is test; the rest is cut 90/10 train/validation (seed 0).
+
+Augmentation (``augment``) is applied to the training part only: consistent symbol
+permutations, paraphrase templates, filler/punctuation/casing noise, and compositions of two
+commands of different patterns over disjoint symbols joined by a conjunction phrase, whose
+formula is the conjunction of the two formulas (symbols renamed in order of first appearance).
+"""
+
+from __future__ import annotations
+
+import ast
+import csv
+import os
+import random
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from apmdp_planner.core.ltl import PREFIX_ARITY, prefix_to_infix
+
+__all__ = [
+    "DATASET_FILE",
+    "HELD_OUT_FORMULAS",
+    "SEEDS",
+    "SYMBOLS",
+    "Example",
+    "Split",
+    "augment",
+    "default_data_dir",
+    "formula_split",
+    "load_dataset",
+    "symbols_in_order",
+    "tokenize",
+    "utterance_split",
+]
+
+#: Lifted symbols, in the order Lang2LTL assigns them.
+SYMBOLS: tuple[str, ...] = ("a", "b", "c", "d", "h")
+#: The five seeds of the utterance split.
+SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
+DATASET_FILE = "symbolic_batch12_noperm.csv"
+#: (pattern, number of propositions) combinations held out whole by the formula split: the
+#: middle count of every pattern that comes in several sizes (an interpolation test).
+HELD_OUT_FORMULAS: frozenset[tuple[str, int]] = frozenset(
+    {
+        ("visit", 3),
+        ("sequenced_visit", 3),
+        ("ordered_visit", 3),
+        ("strictly_ordered_visit", 3),
+        ("patrolling", 3),
+        ("global_avoidance", 3),
+        ("lower_restricted_avoidance", 3),
+        ("upper_restricted_avoidance", 3),
+        ("exact_restricted_avoidance", 3),
+    }
+)
+
+_NUMBER_WORDS = {
+    "1": "one", "2": "two", "3": "three", "4": "four", "5": "five",
+    "6": "six", "7": "seven", "8": "eight", "9": "nine", "10": "ten",
+}
+_CONTRACTIONS = (
+    (re.compile(r"\bcan't\b|\bcannot\b|\bcant\b"), "can not"),
+    (re.compile(r"\bwon't\b|\bwont\b"), "will not"),
+    (re.compile(r"\bdon't\b|\bdont\b"), "do not"),
+    (re.compile(r"\bdoesn't\b|\bdoesnt\b"), "does not"),
+    (re.compile(r"n't\b"), " not"),
+    (re.compile(r"'ve\b"), " have"),
+    (re.compile(r"'re\b"), " are"),
+    (re.compile(r"'ll\b"), " will"),
+    (re.compile(r"'d\b"), " would"),
+    (re.compile(r"'s\b"), " is"),
+)
+_WORD = re.compile(r"[a-z0-9]+")
+
+
+@dataclass(frozen=True)
+class Example:
+    """One lifted command with its formula (prefix tokens and Spot infix)."""
+
+    utterance: str
+    prefix: tuple[str, ...]
+    infix: str
+    pattern: str
+    nprops: int
+
+
+@dataclass(frozen=True)
+class Split:
+    """A train/validation/test partition of the examples."""
+
+    name: str
+    train: tuple[Example, ...]
+    validation: tuple[Example, ...]
+    test: tuple[Example, ...]
+
+
+def default_data_dir() -> Path:
+    """Return the folder holding the Lang2LTL CSVs.
+
+    ``$LANG2LTL2_DATA`` wins; otherwise ``data/lang2ltl`` under ``$LANG2LTL2_ROOT`` or under the
+    first parent folder of this file that has one (the repository root).
+    """
+    if os.environ.get("LANG2LTL2_DATA"):
+        return Path(os.environ["LANG2LTL2_DATA"])
+    candidates = []
+    if os.environ.get("LANG2LTL2_ROOT"):
+        candidates.append(Path(os.environ["LANG2LTL2_ROOT"]) / "data" / "lang2ltl")
+    candidates.extend(parent / "data" / "lang2ltl" for parent in Path(__file__).resolve().parents)
+    for candidate in candidates:
+        if (candidate / DATASET_FILE).is_file():
+            return candidate
+    return candidates[0] if candidates else Path("data/lang2ltl")
+
+
+def tokenize(utterance: str) -> list[str]:
+    """Split a lifted command into lower-case word tokens.
+
+    Contractions are expanded ("don't" -> "do not", "cannot" -> "can not"), digits become
+    number words ("3" -> "three"), punctuation is dropped. Lifted symbols stay single tokens.
+    """
+    text = utterance.lower().replace("\u2019", "'")
+    for pattern, replacement in _CONTRACTIONS:
+        text = pattern.sub(replacement, text)
+    return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
+
+
+def symbols_in_order(tokens: Iterable[str]) -> list[str]:
+    """Return the lifted symbols of a token sequence, each once, in order of first appearance."""
+    seen: list[str] = []
+    for token in tokens:
+        if token in SYMBOLS and token not in seen:
+            seen.append(token)
+    return seen
+
+
+def load_dataset(data_dir: Path | str | None = None) -> list[Example]:
+    """Load the lifted dataset, converting each prefix formula to Spot infix.
+
+    Raises FileNotFoundError naming the path when the CSV is missing.
+    """
+    folder = Path(data_dir) if data_dir is not None else default_data_dir()
+    path = folder / DATASET_FILE
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"Lang2LTL dataset not found at {path}; copy ../shared/datasets/lang2ltl into "
+            "data/lang2ltl or set LANG2LTL2_DATA"
+        )
+    examples = []
+    with path.open(newline="", encoding="utf-8") as handle:
+        for row in csv.DictReader(handle):
+            prefix = tuple(row["ltl_formula"].split())
+            examples.append(
+                Example(
+                    utterance=row["utterance"].strip(),
+                    prefix=prefix,
+                    infix=prefix_to_infix(list(prefix)),
+                    pattern=row["pattern_type"],
+                    nprops=len(ast.literal_eval(row["props"])),
+                )
+            )
+    return examples
+
+
+def _cut(items: Sequence[str], fractions: Sequence[float]) -> list[set[str]]:
+    bounds = [0]
+    total = 0.0
+    for fraction in fractions:
+        total += fraction
+        bounds.append(round(total * len(items)))
+    bounds[-1] = len(items)
+    return [set(items[bounds[i]: bounds[i + 1]]) for i in range(len(fractions))]
+
+
+def utterance_split(examples: Sequence[Example], seed: int = 0) -> Split:
+    """Split 80/10/10 on distinct utterances (sorted, then shuffled with ``Random(seed)``)."""
+    utterances = sorted({example.utterance for example in examples})
+    random.Random(seed).shuffle(utterances)
+    train, validation, test = _cut(utterances, (0.8, 0.1, 0.1))
+    return Split(
+        name=f"utterance-seed{seed}",
+        train=tuple(e for e in examples if e.utterance in train),
+        validation=tuple(e for e in examples if e.utterance in validation),
+        test=tuple(e for e in examples if e.utterance in test),
+    )
+
+
+def formula_split(examples: Sequence[Example], seed: int = 0) -> Split:
+    """Hold out whole formulas: rows of ``HELD_OUT_FORMULAS`` are test, the rest 90/10."""
+    test = tuple(e for e in examples if (e.pattern, e.nprops) in HELD_OUT_FORMULAS)
+    test_utterances = {e.utterance for e in test}
+    rest = [e for e in examples if e.utterance not in test_utterances]
+    utterances = sorted({e.utterance for e in rest})
+    random.Random(seed).shuffle(utterances)
+    train, validation = _cut(utterances, (0.9, 0.1))
+    return Split(
+        name="formula-holdout",
+        train=tuple(e for e in rest if e.utterance in train),
+        validation=tuple(e for e in rest if e.utterance in validation),
+        test=test,
+    )
+
+
+# --- augmentation ---------------------------------------------------------------------------
+
+#: Groups of interchangeable phrases (whole-word, on the tokenized text). The first group
+#: member list is what may be replaced; any member of the group may replace it.
+_PARAPHRASES: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...] = (
+    (
+        ("go to", "head to", "move to", "walk to", "navigate to", "proceed to", "travel to"),
+        ("go to", "head to", "move to", "walk to", "navigate to", "proceed to", "travel to",
+         "visit", "reach", "get to", "make your way to", "drive to", "stop by", "go over to"),
+    ),
+    (
+        ("going to", "heading to", "moving to", "walking to"),
+        ("going to", "heading to", "moving to", "walking to", "visiting", "reaching"),
+    ),
+    (
+        ("and then", "then", "after that", "afterwards", "next"),
+        ("and then", "then", "after that", "and after that", "afterwards", "and afterwards",
+         "next", "and next", "and later", "subsequently"),
+    ),
+    (
+        ("finally", "lastly"),
+        ("finally", "lastly", "at last", "in the end", "and finally", "last of all"),
+    ),
+    (
+        ("eventually",),
+        ("eventually", "at some point", "sooner or later", "ultimately", "in the future"),
+    ),
+    (
+        ("avoid", "stay away from", "keep away from"),
+        ("avoid", "stay away from", "keep away from", "steer clear of", "keep out of",
+         "stay out of", "keep clear of"),
+    ),
+    (
+        ("always avoid",),
+        ("always avoid", "never go to", "never visit", "never enter", "at all times avoid",
+         "avoid at all times", "do not ever go to", "always stay away from"),
+    ),
+    (
+        ("never",), ("never", "at no point", "at no time", "not ever"),
+    ),
+    (
+        ("until", "till"), ("until", "till", "up until", "up to when"),
+    ),
+    (
+        ("must", "have to", "need to", "should"),
+        ("must", "have to", "need to", "should", "are required to", "are supposed to"),
+    ),
+    (
+        ("make sure", "ensure"), ("make sure", "ensure", "be sure", "see to it", "make certain"),
+    ),
+    (
+        ("do not", "dont"), ("do not", "never", "you must not", "you should not"),
+    ),
+    (
+        ("before",), ("before", "prior to", "ahead of"),
+    ),
+    (
+        ("at most",), ("at most", "no more than", "not more than", "a maximum of", "up to"),
+    ),
+    (
+        ("at least",), ("at least", "no less than", "not less than", "a minimum of", "no fewer than"),
+    ),
+    (
+        ("exactly",), ("exactly", "precisely"),
+    ),
+    (
+        ("keep visiting",), ("keep visiting", "keep going to", "continuously visit",
+                             "repeatedly visit", "patrol", "visit over and over"),
+    ),
+    (
+        ("infinitely often",), ("infinitely often", "forever", "again and again",
+                                "over and over", "endlessly", "indefinitely"),
+    ),
+)
+_PREFIXES = (
+    "please", "robot", "hey robot", "i want you to", "can you", "could you please", "you should",
+    "i need you to", "your task is to", "ok", "now", "listen", "robot please", "please robot",
+)
+_SUFFIXES = ("please", "thanks", "thank you", "ok", "now", "for me")
+#: Phrases joining two commands into one conjunctive command.
+CONJUNCTIONS: tuple[str, ...] = (
+    ", and", " and also", "; also", ", and also", ". also,", " and", ", while", " while",
+    ", plus", ". in addition,", ", and at the same time", ", as well as that", "; and",
+    ". additionally,", " and meanwhile", ", but also", ". and", ", also", "; meanwhile,",
+)
+
+
+def _rename(tokens: Sequence[str], mapping: dict[str, str]) -> list[str]:
+    return [mapping.get(token, token) for token in tokens]
+
+
+def _paraphrase(tokens: list[str], rng: random.Random, probability: float) -> list[str]:
+    """Replace phrases of ``_PARAPHRASES`` in a token list, each with the given probability."""
+    text = " " + " ".join(tokens) + " "
+    for sources, targets in _PARAPHRASES:
+        for source in sources:
+            needle = f" {source} "
+            if needle in text and rng.random() < probability:
+                pieces = text.split(needle)
+                rebuilt = pieces[0]
+                for piece in pieces[1:]:
+                    rebuilt += " " + rng.choice(targets) + " " + piece
+                text = rebuilt
+    return text.split()
+
+
+def _noise(text: str, rng: random.Random) -> str:
+    """Add fillers, punctuation and casing noise to a surface string."""
+    if rng.random() < 0.25:
+        text = rng.choice(_PREFIXES) + rng.choice((" ", ", ")) + text
+    if rng.random() < 0.15:
+        text = text + rng.choice((" ", ", ")) + rng.choice(_SUFFIXES)
+    if rng.random() < 0.3:
+        text = re.sub(r" (and|then|but|while|or) ", lambda m: f", {m.group(1)} ", text)
+    if rng.random() < 0.3:
+        text = text + rng.choice((".", "!", " .", "?"))
+    roll = rng.random()
+    if roll < 0.15:
+        text = text.capitalize()
+    elif roll < 0.2:
+        text = text.upper()
+    elif roll < 0.25:
+        text = text.title()
+    return text
+
+
+def _canonical(tokens: Sequence[str], prefix: Sequence[str], start: int = 0
+               ) -> tuple[list[str], list[str]]:
+    """Rename symbols to SYMBOLS[start:] in order of first appearance in the utterance."""
+    order = symbols_in_order(tokens)
+    for symbol in prefix:  # symbols that only the formula mentions keep a slot too
+        if symbol in SYMBOLS and symbol not in order:
+            order.append(symbol)
+    mapping = {symbol: SYMBOLS[start + index] for index, symbol in enumerate(order)}
+    return _rename(tokens, mapping), _rename(prefix, mapping)
+
+
+def _formula_symbols(prefix: Sequence[str]) -> set[str]:
+    return {token for token in prefix if token in SYMBOLS}
+
+
+def augment(
+    examples: Sequence[Example],
+    seed: int,
+    permutations: int = 3,
+    paraphrases: int = 1,
+    compositions: int = 2000,
+    max_target_length: int = 120,
+) -> list[tuple[str, tuple[str, ...]]]:
+    """Return (surface text, prefix tokens) pairs for one training epoch.
+
+    Each original appears once as is, ``permutations`` times with a random consistent renaming
+    of its symbols, and ``paraphrases`` times paraphrased and noised; then ``compositions``
+    conjunctions of two commands of different patterns over disjoint symbols are added. Only
+    ever call this on the training part of a split.
+    """
+    rng = random.Random(seed)
+    pairs: list[tuple[str, tuple[str, ...]]] = []
+    for example in examples:
+        tokens = tokenize(example.utterance)
+        pairs.append((example.utterance, example.prefix))
+        for _ in range(permutations):
+            shuffled = list(SYMBOLS)
+            rng.shuffle(shuffled)
+            mapping = dict(zip(SYMBOLS, shuffled))
+            text = " ".join(_rename(tokens, mapping))
+            if rng.random() < 0.5:
+                text = _noise(text, rng)
+            pairs.append((text, tuple(_rename(example.prefix, mapping))))
+        for _ in range(paraphrases):
+            new_tokens = _paraphrase(tokens, rng, 0.5)
+            pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
+    by_pattern: dict[str, list[Example]] = {}
+    for example in examples:
+        by_pattern.setdefault(example.pattern, []).append(example)
+    patterns = sorted(by_pattern)
+    made = 0
+    attempts = 0
+    while made < compositions and attempts < compositions * 20 and len(patterns) > 1:
+        attempts += 1
+        first_pattern, second_pattern = rng.sample(patterns, 2)
+        first = rng.choice(by_pattern[first_pattern])
+        second = rng.choice(by_pattern[second_pattern])
+        first_count = len(_formula_symbols(first.prefix))
+        if first_count + len(_formula_symbols(second.prefix)) > len(SYMBOLS):
+            continue
+        if len(first.prefix) + len(second.prefix) + 1 > max_target_length:
+            continue
+        first_tokens, first_prefix = _canonical(tokenize(first.utterance), first.prefix)
+        second_tokens, second_prefix = _canonical(
+            tokenize(second.utterance), second.prefix, start=first_count
+        )
+        if rng.random() < 0.3:
+            first_tokens = _paraphrase(first_tokens, rng, 0.5)
+        if rng.random() < 0.3:
+            second_tokens = _paraphrase(second_tokens, rng, 0.5)
+        text = " ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " " + " ".join(second_tokens)
+        if rng.random() < 0.5:
+            text = _noise(text, rng)
+        prefix = ("&", *first_prefix, *second_prefix)
+        pairs.append((text, prefix))
+        made += 1
+    for _, prefix in pairs:
+        _check_prefix(prefix)
+    return pairs
+
+
+def _check_prefix(prefix: Sequence[str]) -> None:
+    need = 1
+    for token in prefix:
+        if need <= 0:
+            raise ValueError(f"prefix formula {' '.join(prefix)!r} has extra tokens")
+        need += PREFIX_ARITY.get(token, 0) - 1
+    if need != 0:
+        raise ValueError(f"prefix formula {' '.join(prefix)!r} is incomplete")

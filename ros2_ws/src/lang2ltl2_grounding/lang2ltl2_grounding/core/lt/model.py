@@ -1,0 +1,174 @@
+"""The embedded lifted-translation model: a small GRU encoder-decoder with attention (torch, CPU).
+
+Source: word tokens (``dataset.tokenize``) with ``<unk>``; each lifted symbol ``a b c d h`` is a
+token of its own in both vocabularies, so the model learns to copy it (symbol permutations in
+training make the mapping position- and name-independent). Target: Lang2LTL prefix-notation
+tokens (operators of ``PREFIX_ARITY`` and the symbols), decoded under ``decoding``'s arity
+constraint, so no end-of-sequence token is needed.
+
+Architecture: embedding -> 2-layer bidirectional GRU encoder; 2-layer GRU decoder initialized from
+the encoder's final states; Luong (general) attention over the encoder outputs after the decoder
+GRU, so teacher-forced training runs the decoder over a whole sequence in one call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import torch
+from torch import nn
+
+from lang2ltl2_grounding.core.lt.dataset import SYMBOLS
+
+__all__ = [
+    "BOS",
+    "PAD",
+    "UNK",
+    "ModelConfig",
+    "Seq2Seq",
+    "TARGET_OPERATORS",
+    "Vocabulary",
+    "target_vocabulary",
+]
+
+PAD = "<pad>"
+UNK = "<unk>"
+BOS = "<bos>"
+#: Operators the model may emit (Lang2LTL's prefix notation as in the dataset).
+TARGET_OPERATORS: tuple[str, ...] = ("!", "X", "F", "G", "&", "|", "i", "e", "U", "W", "M", "R")
+
+
+class Vocabulary:
+    """A token <-> id mapping; id 0 is padding, id 1 unknown."""
+
+    def __init__(self, tokens: Sequence[str]) -> None:
+        """Build from a token list (order is kept; PAD and UNK come first)."""
+        self.tokens: list[str] = [PAD, UNK] + [t for t in tokens if t not in (PAD, UNK)]
+        self.index: dict[str, int] = {token: i for i, token in enumerate(self.tokens)}
+
+    def __len__(self) -> int:
+        """Return the number of tokens."""
+        return len(self.tokens)
+
+    def lookup(self, token: str) -> int:
+        """Return a token's id; an unknown word tries simple suffix stripping, then ``<unk>``."""
+        found = self.index.get(token)
+        if found is not None:
+            return found
+        for candidate in _stems(token):
+            found = self.index.get(candidate)
+            if found is not None:
+                return found
+        return 1
+
+    def encode(self, tokens: Sequence[str]) -> list[int]:
+        """Return the ids of a token sequence."""
+        return [self.lookup(token) for token in tokens]
+
+
+def _stems(word: str) -> list[str]:
+    candidates = []
+    for suffix, replacements in (
+        ("ies", ("y",)), ("ing", ("", "e")), ("ed", ("", "e")), ("es", ("", "e")),
+        ("s", ("",)), ("ly", ("",)),
+    ):
+        if word.endswith(suffix) and len(word) > len(suffix) + 2:
+            stem = word[: -len(suffix)]
+            candidates.extend(stem + replacement for replacement in replacements)
+            if len(stem) > 2 and stem[-1] == stem[-2]:
+                candidates.append(stem[:-1])
+    return candidates
+
+
+def target_vocabulary() -> Vocabulary:
+    """Return the fixed target vocabulary: PAD, UNK (unused), BOS, operators, symbols."""
+    return Vocabulary([BOS, *TARGET_OPERATORS, *SYMBOLS])
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    """Sizes of the network."""
+
+    source_vocabulary_size: int
+    target_vocabulary_size: int
+    embedding_size: int = 128
+    hidden_size: int = 256
+    layers: int = 2
+    dropout: float = 0.2
+
+    def to_dict(self) -> dict[str, float | int]:
+        """Return the config as a plain dict (for the checkpoint)."""
+        return asdict(self)
+
+
+class Seq2Seq(nn.Module):
+    """GRU encoder-decoder with Luong attention over the source."""
+
+    def __init__(self, config: ModelConfig) -> None:
+        """Create the layers for the given sizes."""
+        super().__init__()
+        self.config = config
+        half = config.hidden_size // 2
+        self.source_embedding = nn.Embedding(
+            config.source_vocabulary_size, config.embedding_size, padding_idx=0
+        )
+        self.encoder = nn.GRU(
+            config.embedding_size, half, num_layers=config.layers, batch_first=True,
+            bidirectional=True, dropout=config.dropout,
+        )
+        self.target_embedding = nn.Embedding(
+            config.target_vocabulary_size, config.embedding_size, padding_idx=0
+        )
+        self.decoder = nn.GRU(
+            config.embedding_size, config.hidden_size, num_layers=config.layers,
+            batch_first=True, dropout=config.dropout,
+        )
+        self.attention = nn.Linear(config.hidden_size, config.hidden_size, bias=False)
+        self.combine = nn.Linear(2 * config.hidden_size, config.hidden_size)
+        self.output = nn.Linear(config.hidden_size, config.target_vocabulary_size)
+        self.dropout = nn.Dropout(config.dropout)
+
+    def encode(self, source: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Encode padded source ids (batch, length).
+
+        Returns the encoder outputs (batch, length, hidden), the padding mask (batch, length;
+        True on real tokens) and the decoder's initial state (layers, batch, hidden).
+        """
+        mask = source != 0
+        lengths = mask.sum(dim=1).clamp(min=1).cpu()
+        embedded = self.dropout(self.source_embedding(source))
+        packed = nn.utils.rnn.pack_padded_sequence(
+            embedded, lengths, batch_first=True, enforce_sorted=False
+        )
+        outputs, final = self.encoder(packed)
+        outputs, _ = nn.utils.rnn.pad_packed_sequence(
+            outputs, batch_first=True, total_length=source.shape[1]
+        )
+        layers = self.config.layers
+        final = final.view(layers, 2, source.shape[0], -1)
+        state = torch.cat([final[:, 0], final[:, 1]], dim=-1).contiguous()
+        return outputs, mask, state
+
+    def decode(
+        self,
+        previous: torch.Tensor,
+        state: torch.Tensor,
+        memory: torch.Tensor,
+        mask: torch.Tensor,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Run the decoder over previous target ids (batch, steps); return logits and state."""
+        embedded = self.dropout(self.target_embedding(previous))
+        outputs, state = self.decoder(embedded, state)
+        scores = torch.bmm(self.attention(outputs), memory.transpose(1, 2))
+        scores = scores.masked_fill(~mask.unsqueeze(1), float("-inf"))
+        weights = torch.softmax(scores, dim=-1)
+        context = torch.bmm(weights, memory)
+        combined = torch.tanh(self.combine(torch.cat([outputs, context], dim=-1)))
+        return self.output(self.dropout(combined)), state
+
+    def forward(self, source: torch.Tensor, previous: torch.Tensor) -> torch.Tensor:
+        """Teacher-forced logits (batch, steps, target vocabulary)."""
+        memory, mask, state = self.encode(source)
+        logits, _ = self.decode(previous, state, memory, mask)
+        return logits

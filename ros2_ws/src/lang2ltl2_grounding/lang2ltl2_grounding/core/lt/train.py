@@ -1,0 +1,288 @@
+"""Training of the embedded lifted-translation model (``lang2ltl2 lt train``).
+
+Reproduces the shipped weights: the train part of the utterance split with seed 0, fresh
+augmentation every epoch (seeded by the epoch number), Adam with a linear warm-up and cosine
+decay, word dropout, and the checkpoint with the best validation accuracy (exact prefix match,
+ties to the later epoch). Everything is seeded and runs on one CPU thread by default, so two runs
+on the same torch build give the same weights.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import random
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from lang2ltl2_grounding.core.lt import dataset as lt_dataset
+from lang2ltl2_grounding.core.lt.dataset import Example, augment, load_dataset, tokenize
+from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.model import (
+    BOS,
+    ModelConfig,
+    Seq2Seq,
+    Vocabulary,
+    target_vocabulary,
+)
+
+__all__ = [
+    "CHECKPOINT_NAME",
+    "TrainingOptions",
+    "default_model_dir",
+    "build_source_vocabulary",
+    "decode_batch",
+    "save_checkpoint",
+    "train",
+    "write_checksum",
+]
+
+CHECKPOINT_NAME = "lt_model.pt"
+CHECKPOINT_FORMAT = 1
+
+
+def default_model_dir() -> Path:
+    """Return the folder of the shipped weights (``lang2ltl2_grounding/models/lt``)."""
+    return Path(__file__).resolve().parents[2] / "models" / "lt"
+
+
+@dataclass(frozen=True)
+class TrainingOptions:
+    """Hyper-parameters of ``train`` (the defaults made the shipped weights)."""
+
+    epochs: int = 40
+    batch_size: int = 64
+    learning_rate: float = 2e-3
+    warmup_steps: int = 200
+    word_dropout: float = 0.1
+    split_seed: int = 0
+    seed: int = 1234
+    threads: int = 1
+    permutations: int = 3
+    paraphrases: int = 1
+    compositions: int = 2000
+    embedding_size: int = 128
+    hidden_size: int = 256
+    layers: int = 2
+    dropout: float = 0.2
+    split: str = "utterance"
+
+
+def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
+    """Words of the training utterances and of every phrase the augmentation can insert."""
+    words: set[str] = set(lt_dataset.SYMBOLS)
+    for example in examples:
+        words.update(tokenize(example.utterance))
+    for sources, targets in lt_dataset._PARAPHRASES:
+        for phrase in (*sources, *targets):
+            words.update(tokenize(phrase))
+    for phrase in (*lt_dataset._PREFIXES, *lt_dataset._SUFFIXES, *lt_dataset.CONJUNCTIONS):
+        words.update(tokenize(phrase))
+    return Vocabulary(sorted(words))
+
+
+def _pad(sequences: Sequence[Sequence[int]]) -> torch.Tensor:
+    width = max(1, max(len(s) for s in sequences))
+    out = torch.zeros((len(sequences), width), dtype=torch.long)
+    for row, sequence in enumerate(sequences):
+        out[row, : len(sequence)] = torch.tensor(sequence, dtype=torch.long)
+    return out
+
+
+def decode_batch(
+    model: Seq2Seq,
+    source_vocabulary: Vocabulary,
+    target: Vocabulary,
+    utterances: Sequence[str],
+    batch_size: int = 256,
+) -> list[tuple[tuple[str, ...], float]]:
+    """Translate utterances to prefix tokens with constrained greedy decoding.
+
+    Rows without any lifted symbol are decoded as if every symbol were allowed.
+    """
+    model.eval()
+    results: list[tuple[tuple[str, ...], float]] = []
+    with torch.inference_mode():
+        for start in range(0, len(utterances), batch_size):
+            chunk = utterances[start: start + batch_size]
+            tokens = [tokenize(text) for text in chunk]
+            allowed = [
+                frozenset(lt_dataset.symbols_in_order(t)) or frozenset(lt_dataset.SYMBOLS)
+                for t in tokens
+            ]
+            source = _pad([source_vocabulary.encode(t) or [1] for t in tokens])
+            memory, mask, state = model.encode(source)
+            holder = {"state": state}
+
+            def step(previous: torch.Tensor) -> torch.Tensor:
+                logits, holder["state"] = model.decode(
+                    previous.unsqueeze(1), holder["state"], memory, mask
+                )
+                return logits[:, 0]
+
+            decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
+            results.extend((d.tokens, d.confidence) for d in decoded)
+    return results
+
+
+def save_checkpoint(
+    path: Path,
+    model: Seq2Seq,
+    source_vocabulary: Vocabulary,
+    target: Vocabulary,
+    metadata: dict[str, object],
+) -> None:
+    """Write the weights, vocabularies and metadata to ``path`` and its ``.sha256`` file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    state = {name: tensor.detach().clone() for name, tensor in model.state_dict().items()}
+    torch.save(
+        {
+            "format": CHECKPOINT_FORMAT,
+            "config": model.config.to_dict(),
+            "source_tokens": source_vocabulary.tokens,
+            "target_tokens": target.tokens,
+            "state_dict": state,
+            "metadata": metadata,
+        },
+        path,
+    )
+    write_checksum(path)
+
+
+def write_checksum(path: Path) -> str:
+    """Write ``<path>.sha256`` in ``sha256sum`` format and return the digest."""
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    path.with_name(path.name + ".sha256").write_text(f"{digest}  {path.name}\n", encoding="utf-8")
+    return digest
+
+
+def _training_split(options: TrainingOptions) -> lt_dataset.Split:
+    examples = load_dataset()
+    if options.split == "formula":
+        return lt_dataset.formula_split(examples)
+    return lt_dataset.utterance_split(examples, options.split_seed)
+
+
+def train(
+    out_dir: Path | None = None,
+    options: TrainingOptions | None = None,
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+) -> Path:
+    """Train a model and write ``lt_model.pt`` (+ ``.sha256``) into ``out_dir``; return its path.
+
+    ``out_dir`` defaults to the shipped model folder. The returned checkpoint is the epoch
+    with the best validation accuracy.
+    """
+    from tqdm import tqdm  # only training needs the progress bar
+
+    options = options or TrainingOptions()
+    out_dir = Path(out_dir) if out_dir is not None else default_model_dir()
+    torch.set_num_threads(options.threads)
+    random.seed(options.seed)
+    torch.manual_seed(options.seed)
+    torch.use_deterministic_algorithms(True)
+    split = _training_split(options)
+    source_vocabulary = build_source_vocabulary(split.train)
+    target = target_vocabulary()
+    config = ModelConfig(
+        source_vocabulary_size=len(source_vocabulary),
+        target_vocabulary_size=len(target),
+        embedding_size=options.embedding_size,
+        hidden_size=options.hidden_size,
+        layers=options.layers,
+        dropout=options.dropout,
+    )
+    model = Seq2Seq(config)
+    optimizer = torch.optim.Adam(model.parameters(), lr=options.learning_rate)
+    loss_function = nn.CrossEntropyLoss(ignore_index=0)
+    rng = random.Random(options.seed)
+    symbol_ids = {source_vocabulary.index[s] for s in lt_dataset.SYMBOLS}
+    bos = target.index[BOS]
+
+    epoch_data = [
+        augment(split.train, seed=options.seed + epoch, permutations=options.permutations,
+                paraphrases=options.paraphrases, compositions=options.compositions)
+        for epoch in range(1)
+    ]
+    steps_per_epoch = math.ceil(len(epoch_data[0]) / options.batch_size)
+    total_steps = steps_per_epoch * options.epochs
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer,
+        lambda step: min(1.0, (step + 1) / options.warmup_steps)
+        * 0.5 * (1 + math.cos(math.pi * min(step, total_steps) / total_steps)),
+    )
+    validation_utterances = [e.utterance for e in split.validation]
+    validation_targets = [e.prefix for e in split.validation]
+    best_accuracy = -1.0
+    best_epoch = -1
+    best_path = out_dir / CHECKPOINT_NAME
+    started = time.monotonic()
+    bar = tqdm(total=total_steps, desc="lt train", unit="batch", disable=not progress)
+    history: list[dict[str, float]] = []
+    for epoch in range(options.epochs):
+        pairs = epoch_data[0] if epoch == 0 else augment(
+            split.train, seed=options.seed + epoch, permutations=options.permutations,
+            paraphrases=options.paraphrases, compositions=options.compositions,
+        )
+        rng.shuffle(pairs)
+        model.train()
+        epoch_loss = 0.0
+        for start in range(0, len(pairs), options.batch_size):
+            chunk = pairs[start: start + options.batch_size]
+            sources = []
+            for text, _ in chunk:
+                ids = source_vocabulary.encode(tokenize(text)) or [1]
+                ids = [
+                    1 if (i not in symbol_ids and rng.random() < options.word_dropout) else i
+                    for i in ids
+                ]
+                sources.append(ids)
+            targets = [target.encode(prefix) for _, prefix in chunk]
+            source = _pad(sources)
+            gold = _pad(targets)
+            previous = torch.cat([torch.full((len(chunk), 1), bos), gold[:, :-1]], dim=1)
+            previous = previous.masked_fill(previous == 0, 0)
+            logits = model(source, previous)
+            loss = loss_function(logits.reshape(-1, logits.shape[-1]), gold.reshape(-1))
+            optimizer.zero_grad()
+            loss.backward()
+            nn.utils.clip_grad_norm_(model.parameters(), 1.0)
+            optimizer.step()
+            scheduler.step()
+            epoch_loss += float(loss) * len(chunk)
+            bar.update(1)
+            bar.set_postfix(epoch=epoch + 1, loss=f"{float(loss):.4f}",
+                            best_val=f"{max(best_accuracy, 0):.3f}")
+        decoded = decode_batch(model, source_vocabulary, target, validation_utterances)
+        correct = sum(tokens == gold for (tokens, _), gold in zip(decoded, validation_targets))
+        accuracy = correct / max(1, len(validation_targets))
+        history.append({"epoch": epoch + 1, "loss": epoch_loss / len(pairs),
+                        "validation_exact": accuracy})
+        if accuracy >= best_accuracy:
+            best_accuracy, best_epoch = accuracy, epoch + 1
+            save_checkpoint(
+                best_path, model, source_vocabulary, target,
+                {
+                    "split": split.name,
+                    "epoch": best_epoch,
+                    "validation_exact_match": best_accuracy,
+                    "options": dict(options.__dict__),
+                    "train_rows": len(split.train),
+                },
+            )
+    bar.close()
+    elapsed = time.monotonic() - started
+    log(
+        f"trained {options.epochs} epochs in {elapsed / 60:.1f} min; best validation exact match "
+        f"{best_accuracy:.4f} at epoch {best_epoch}; wrote {best_path}"
+    )
+    for row in history:
+        log(f"  epoch {int(row['epoch']):3d} loss {row['loss']:.4f} "
+            f"validation {row['validation_exact']:.4f}")
+    return best_path

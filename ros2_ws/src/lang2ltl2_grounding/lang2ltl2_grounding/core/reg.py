@@ -1,0 +1,176 @@
+"""REG, referring expression grounding: rank a map's landmarks for a phrase.
+
+Each landmark is embedded once, from two texts: its map text (:meth:`Landmark.text`: name,
+OSM tags, captions) and a short natural description built from its tags ("a supermarket
+called Jiaho supermarket"). A phrase is embedded and compared with both by cosine similarity;
+a landmark's score is the larger of the two. Landmarks come back best first, the top ``k``.
+
+Minimum similarity: when even the best landmark scores below ``min_similarity``
+(:data:`DEFAULT_MIN_SIMILARITY`, 0.35 for all-MiniLM-L6-v2), the phrase names nothing on the map
+and :class:`NoLandmarkMatchError` is raised. Calibration on the Boston landmarks (see
+``test/test_reg.py``): names and kinds of landmarks score 0.37-0.91 top-1 ("Panera Bread"
+0.81, "the supermarket" 0.69, "the hot pot restaurant" 0.68, "the library" 0.37), phrases
+naming nothing there score at most 0.28 ("the moon" 0.28, "the ocean" 0.28, "a volcano" 0.24,
+"a red car" 0.21). Embedding both texts beat either alone ("the supermarket": map text 0.45,
+description 0.69; "the hot pot restaurant" is top-1 only with the description). A remote
+embedder needs its own threshold.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lang2ltl2_grounding.core.errors import NoLandmarkMatchError
+from lang2ltl2_grounding.core.types import Candidate
+
+if TYPE_CHECKING:
+    from semantic_map.core.model import Landmark
+
+    from lang2ltl2_grounding.core.embeddings import TextEmbedder
+
+__all__ = [
+    "DEFAULT_MIN_SIMILARITY",
+    "DEFAULT_TOP_K",
+    "LANDMARK_TEXT_MODES",
+    "LandmarkRanker",
+    "landmark_description",
+]
+
+#: Below this cosine similarity (all-MiniLM-L6-v2) the best landmark does not match at all.
+DEFAULT_MIN_SIMILARITY = 0.35
+#: Candidates kept per phrase (the paper's top 10).
+DEFAULT_TOP_K = 10
+#: Which landmark texts are embedded: the map text, the natural description, or both (max).
+LANDMARK_TEXT_MODES: tuple[str, ...] = ("both", "text", "description")
+
+# OSM keys whose value says what kind of place a landmark is, most telling first.
+_KIND_KEYS = ("shop", "amenity", "tourism", "leisure", "historic", "office", "craft", "building")
+_GENERIC_VALUES = frozenset({"yes", "no", "true", "1"})
+
+
+def _words(value: str) -> str:
+    """Return an OSM value as words: "fast_food" -> "fast food", "pizza;subs" -> "pizza, subs"."""
+    return re.sub(r"\s*;\s*", ", ", value.replace("_", " ")).strip()
+
+
+def landmark_description(landmark: Landmark) -> str:
+    """Return a short natural description of a landmark from its name, tags and captions.
+
+    "Jiaho supermarket" with ``shop=supermarket`` -> "a supermarket called Jiaho supermarket";
+    "Happy Lamb Hot Pot" with ``amenity=restaurant, cuisine=chinese`` -> "a chinese restaurant
+    called Happy Lamb Hot Pot". Captions follow, so image-only landmarks are described too.
+    """
+    tags = landmark.tags
+    kind = ""
+    for key in _KIND_KEYS:
+        value = tags.get(key, "").strip()
+        if value and value.lower() not in _GENERIC_VALUES:
+            kind = _words(value)
+            if key == "building" and kind not in ("building",):
+                kind = f"{kind} building"
+            break
+    if not kind and tags.get("building", "").lower() in _GENERIC_VALUES | {""} and "building" in tags:
+        kind = "building"
+    cuisine = _words(tags.get("cuisine", ""))
+    if cuisine and kind:
+        kind = f"{cuisine} {kind}"
+    name = landmark.name.strip()
+    if kind and name:
+        text = f"a {kind} called {name}"
+    elif name:
+        text = name
+    else:
+        text = f"a {kind}" if kind else ""
+    captions = [caption.text for caption in landmark.captions if caption.text.strip()]
+    return ". ".join(part for part in [text, *captions] if part) or landmark.id.replace("_", " ")
+
+
+class LandmarkRanker:
+    """Rank the landmarks of one map for referring expressions by embedding similarity.
+
+    Args:
+        landmarks: the map's landmarks (``SemanticMap.landmarks`` or any iterable of them).
+        embedder: turns texts into unit vectors (:class:`SentenceTransformerEmbedder` by
+            default in the nodes).
+        min_similarity: best-candidate similarity below which a phrase matches nothing.
+        map_name: used in error messages.
+        text_mode: "both" (default), "text" (:meth:`Landmark.text` only) or "description".
+    """
+
+    def __init__(
+        self,
+        landmarks: Mapping[str, Landmark] | Iterable[Landmark],
+        embedder: TextEmbedder,
+        min_similarity: float = DEFAULT_MIN_SIMILARITY,
+        map_name: str = "",
+        text_mode: str = "both",
+    ) -> None:
+        if text_mode not in LANDMARK_TEXT_MODES:
+            raise ValueError(
+                f"unknown landmark text mode {text_mode!r}; use one of {LANDMARK_TEXT_MODES}"
+            )
+        items = landmarks.values() if isinstance(landmarks, Mapping) else landmarks
+        self.landmarks: tuple[Landmark, ...] = tuple(items)
+        self.embedder = embedder
+        self.min_similarity = float(min_similarity)
+        self.map_name = map_name
+        self.text_mode = text_mode
+        self._ids = [landmark.id for landmark in self.landmarks]
+        views: list[np.ndarray] = []
+        if self.landmarks:
+            if text_mode in ("both", "text"):
+                views.append(embedder.embed([landmark.text() for landmark in self.landmarks]))
+            if text_mode in ("both", "description"):
+                views.append(
+                    embedder.embed([landmark_description(landmark) for landmark in self.landmarks])
+                )
+        self._views = views
+
+    def similarities(self, expression: str) -> np.ndarray:
+        """Return the cosine similarity of ``expression`` to every landmark, in map order."""
+        if not self.landmarks:
+            return np.zeros(0, dtype=np.float32)
+        query = self.embedder.embed([expression])[0]
+        return np.max(np.stack([view @ query for view in self._views]), axis=0)
+
+    def rank(self, expression: str, top_k: int = DEFAULT_TOP_K) -> list[Candidate]:
+        """Return the ``top_k`` landmarks most similar to ``expression``, best first.
+
+        Raises NoLandmarkMatchError when the map is empty or the best similarity is below
+        ``min_similarity``; the message names the closest landmarks.
+        """
+        where = f"map {self.map_name!r}" if self.map_name else "the map"
+        text = " ".join(str(expression).split())
+        if not text:
+            raise NoLandmarkMatchError(
+                "the referring expression is empty; name a landmark, e.g. 'the bakery'"
+            )
+        if not self.landmarks:
+            raise NoLandmarkMatchError(
+                f"{where} has no landmarks, so nothing matches {text!r}; load a map with landmarks"
+            )
+        scores = self.similarities(text)
+        order = sorted(range(len(scores)), key=lambda index: (-float(scores[index]), self._ids[index]))
+        best = float(scores[order[0]])
+        if best < self.min_similarity:
+            closest = ", ".join(
+                f"{self._ids[index]} {float(scores[index]):.2f}" for index in order[:3]
+            )
+            raise NoLandmarkMatchError(
+                f"no landmark in {where} matches {text!r} (closest: {closest}; the minimum "
+                f"similarity is {self.min_similarity:.2f}); name a landmark of the map by its "
+                "name or its kind, e.g. 'the supermarket'"
+            )
+        count = max(1, int(top_k)) if top_k else DEFAULT_TOP_K
+        return [
+            Candidate(self._ids[index], float(np.clip(scores[index], 0.0, 1.0)))
+            for index in order[:count]
+        ]
+
+    def rank_many(self, expressions: Sequence[str], top_k: int = DEFAULT_TOP_K) -> list[list[Candidate]]:
+        """Return :meth:`rank` of each expression, in order."""
+        return [self.rank(expression, top_k) for expression in expressions]

@@ -1,0 +1,216 @@
+"""Start the Lang2LTL-2 node graph as separate processes, print READY, stop it all cleanly.
+
+The launch package has no wheel here, so this is the project's own launcher (`make up`). It
+reads the same node list as the ROS launch file (lang2ltl2_grounding/config/graph.yaml),
+starts each node's installed executable, and then performs a readiness handshake: every
+module service answers, the REG node has the map, and /ground_command answers a request.
+Only then does it print READY. SIGINT/SIGTERM (Ctrl-C) stop every node: SIGINT first, then
+SIGTERM, then SIGKILL; each child also gets SIGKILL if the launcher itself dies, so no orphan
+process is ever left.
+
+Usage: python tools/launch_graph.py [--map DIR] [--log-dir DIR] [--param node.name:=value]...
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+INSTALL = ROOT / "ros2_ws" / "install"
+GRAPH_FILE = ROOT / "ros2_ws" / "src" / "lang2ltl2_grounding" / "config" / "graph.yaml"
+PR_SET_PDEATHSIG = 1
+
+
+@dataclass
+class NodeProcess:
+    """One node of the graph and its process."""
+
+    name: str
+    command: list[str]
+    process: subprocess.Popen[bytes] | None = None
+    log: IO[bytes] | None = field(default=None, repr=False)
+
+
+def _die_with_parent() -> None:
+    """In the child: ask the kernel to SIGKILL us when the launcher dies."""
+    libc = ctypes.CDLL("libc.so.6", use_errno=True)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+
+
+def check_network_rule() -> None:
+    """Refuse to start ROS 2 unless the loopback-only settings are in the environment."""
+    problems = []
+    if os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") != "LOCALHOST":
+        problems.append("ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST")
+    profile = os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE", "")
+    if not profile or not Path(profile).is_file():
+        problems.append("FASTRTPS_DEFAULT_PROFILES_FILE=<loopback profile>")
+    if not os.environ.get("ROS_DOMAIN_ID"):
+        problems.append("ROS_DOMAIN_ID=<id of this run>")
+    if problems:
+        raise SystemExit(
+            "launch_graph: refusing to start ROS 2 without " + ", ".join(problems)
+            + "; run 'source env.sh' first (it sets them)")
+
+
+def node_commands(map_path: str | None, params: list[str]) -> list[NodeProcess]:
+    """Return the graph's nodes with their command lines, from graph.yaml."""
+    graph = yaml.safe_load(GRAPH_FILE.read_text())
+    extra: dict[str, list[str]] = {}
+    for item in params:
+        node, _, assignment = item.partition(".")
+        if not assignment or ":=" not in assignment:
+            raise SystemExit(f"launch_graph: --param {item!r} must look like node.name:=value")
+        extra.setdefault(node, []).append(assignment)
+    nodes = []
+    for entry in graph["nodes"]:
+        executable = INSTALL / entry["package"] / "lib" / entry["package"] / entry["executable"]
+        if not executable.exists():
+            raise SystemExit(f"launch_graph: {executable} is missing; run 'make setup' first")
+        assignments = [f"{key}:={value}" for key, value in entry.get("parameters", {}).items()]
+        if entry["name"] == "map_server" and map_path:
+            assignments.append(f"map_path:={Path(map_path).resolve()}")
+        assignments += extra.get(entry["name"], [])
+        command = [str(executable), "--ros-args", "-r", f"__node:={entry['name']}"]
+        for assignment in assignments:
+            command += ["-p", assignment]
+        nodes.append(NodeProcess(entry["name"], command))
+    return nodes
+
+
+def start(nodes: list[NodeProcess], log_dir: Path | None) -> None:
+    """Start every node process (output to the terminal, or to log_dir/<node>.log)."""
+    for node in nodes:
+        output: Any = None
+        if log_dir is not None:
+            log_dir.mkdir(parents=True, exist_ok=True)
+            node.log = open(log_dir / f"{node.name}.log", "wb")  # noqa: SIM115 - closed in stop
+            output = node.log
+        node.process = subprocess.Popen(
+            node.command, stdout=output, stderr=subprocess.STDOUT if output else None,
+            preexec_fn=_die_with_parent)
+
+
+def stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
+    """Stop every node: SIGINT, then SIGTERM, then SIGKILL; wait for each to exit."""
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        alive = [n for n in nodes if n.process is not None and n.process.poll() is None]
+        if not alive:
+            break
+        for node in alive:
+            assert node.process is not None
+            node.process.send_signal(sig)
+        deadline = time.monotonic() + grace_s
+        for node in alive:
+            assert node.process is not None
+            try:
+                node.process.wait(max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+    for node in nodes:
+        if node.log is not None:
+            node.log.close()
+
+
+def wait_ready(nodes: list[NodeProcess], timeout_s: float) -> float:
+    """Block until the graph answers /ground_command; return seconds taken.
+
+    Raises SystemExit naming the node that died or the service that never came up.
+    """
+    import rclpy
+    from lang2ltl2_msgs.srv import GetMap, GroundCommand, GroundReferringExpressions
+
+    started = time.monotonic()
+    rclpy.init()
+    probe = rclpy.create_node("launch_graph_readiness")
+    try:
+        def alive_or_exit() -> None:
+            for node in nodes:
+                if node.process is not None and node.process.poll() is not None:
+                    raise SystemExit(
+                        f"launch_graph: node {node.name} exited with code "
+                        f"{node.process.returncode} during start-up (see its log)")
+
+        def call(service_type: Any, name: str, request: Any) -> Any:
+            client = probe.create_client(service_type, name)
+            while not client.wait_for_service(timeout_sec=0.5):
+                alive_or_exit()
+                if time.monotonic() - started > timeout_s:
+                    raise SystemExit(f"launch_graph: {name} did not come up in {timeout_s:.0f} s")
+            while True:
+                future = client.call_async(request)
+                rclpy.spin_until_future_complete(probe, future, timeout_sec=timeout_s)
+                alive_or_exit()
+                response = future.result()
+                if response is not None:
+                    return response
+                if time.monotonic() - started > timeout_s:
+                    raise SystemExit(f"launch_graph: {name} did not answer in {timeout_s:.0f} s")
+
+        map_response = call(GetMap, "/get_map", GetMap.Request(include_images=False))
+        if not map_response.success:
+            raise SystemExit(f"launch_graph: the map server has no map: {map_response.error}")
+        phrase = next((lm.name for lm in map_response.map.landmarks if lm.name), "landmark")
+        while True:  # the REG node answers once the latched map reached it
+            reg = call(GroundReferringExpressions, "/reg/ground",
+                       GroundReferringExpressions.Request(expressions=[phrase], top_k=1))
+            if reg.success:
+                break
+            if time.monotonic() - started > timeout_s:
+                raise SystemExit(f"launch_graph: reg not ready in {timeout_s:.0f} s: {reg.error}")
+            time.sleep(0.2)
+        call(GroundCommand, "/ground_command", GroundCommand.Request(command=""))
+    finally:
+        probe.destroy_node()
+        rclpy.try_shutdown()
+    return time.monotonic() - started
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Start the graph, print READY, wait for Ctrl-C, stop it."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--map", help="map folder for map_server (default: bundled boston)")
+    parser.add_argument("--log-dir", type=Path, help="write each node's output to DIR/<node>.log")
+    parser.add_argument("--param", action="append", default=[], help="node.name:=value")
+    parser.add_argument("--ready-timeout", type=float, default=120.0)
+    args = parser.parse_args(argv)
+    check_network_rule()
+    nodes = node_commands(args.map, args.param)
+
+    def on_signal(signum: int, _frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        start(nodes, args.log_dir)
+        seconds = wait_ready(nodes, args.ready_timeout)
+        print(f"READY ({len(nodes)} nodes, domain {os.environ['ROS_DOMAIN_ID']}, "
+              f"{seconds:.1f} s)", flush=True)
+        while True:
+            for node in nodes:
+                assert node.process is not None
+                if node.process.poll() is not None:
+                    print(f"launch_graph: node {node.name} exited with code "
+                          f"{node.process.returncode}; stopping the graph", file=sys.stderr)
+                    return 1
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        stop(nodes)
+        print("launch_graph: all nodes stopped", file=sys.stderr, flush=True)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
