@@ -11,35 +11,15 @@ import re
 import time
 from collections.abc import Iterator
 
-import process_check
 import pytest
 from apmdp_planner.core.ltl import are_equivalent
-from graph_fixture import RunningGraph, TopicRecorder, recorder, ros2, start_graph, stop_graph
+from graph_fixture import RunningGraph, TopicRecorder, recorder, ros2
 from semantic_map.core.paths import bundled_map_path
 from semantic_map.core.storage import load_map
 
 pytestmark = pytest.mark.integration
 
 HEADLINE = "go to Panera Bread and then the supermarket, and always avoid Happy Lamb Hot Pot"
-
-
-@pytest.fixture(scope="module")
-def graph(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RunningGraph]:
-    running = start_graph(tmp_path_factory.mktemp("graph_logs"))
-    children = process_check.children_of(running.launcher.pid)
-    yield running
-    code = stop_graph(running)
-    assert code == 0, f"launcher exit {code}\n{running.logs()}"
-    orphans = [pid for pid in children if process_check.is_running(pid)]
-    assert not orphans, f"node processes left running after Ctrl-C: {orphans}"
-
-
-@pytest.fixture(scope="module")
-def topics(graph: RunningGraph) -> Iterator[TopicRecorder]:
-    from lang2ltl2_msgs.msg import GroundedLTL, Plan, TaskStatus
-
-    yield from recorder(
-        {"/grounded_ltl": GroundedLTL, "/plan": Plan, "/task_status": TaskStatus})
 
 
 def test_service_call_command_line_grounds_the_headline_command(graph: RunningGraph) -> None:

@@ -10,7 +10,8 @@ from typing import Any
 
 from ros2_cli.errors import CliError, UnknownTypeError
 
-_TYPE_PATTERN = re.compile(r'^([A-Za-z][A-Za-z0-9_]*)/(?:(msg|srv|action)/)?([A-Za-z][A-Za-z0-9_]*)$')
+_TYPE_PATTERN = re.compile(
+    r'^([A-Za-z][A-Za-z0-9_]*)/(?:(msg|srv|action)/)?([A-Za-z][A-Za-z0-9_]*)$')
 _KIND_FILE_SUFFIX = {'msg': '.msg', 'srv': '.srv', 'action': '.action'}
 
 

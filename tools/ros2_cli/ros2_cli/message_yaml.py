@@ -61,8 +61,8 @@ def parse_yaml_values(text: str | None) -> dict[str, Any]:
         return {}
     if not isinstance(values, dict):
         raise MessageYamlError(
-            f'the values must be a YAML mapping of field names to values, got {_describe(values)}; '
-            "write them as e.g. \"{data: 'hello'}\""
+            'the values must be a YAML mapping of field names to values, '
+            f'got {_describe(values)}; write them as e.g. "{{data: \'hello\'}}"'
         )
     return values
 
@@ -199,7 +199,7 @@ def fill_message(message: Any, values: dict[str, Any], path: str = '') -> Any:
     message_class = type(message)
     owner = type_name_of(message_class)
     field_names = list(message_class.get_fields_and_field_types())
-    slot_types = dict(zip(field_names, message_class.SLOT_TYPES))
+    slot_types = dict(zip(field_names, message_class.SLOT_TYPES, strict=True))
     for name, value in values.items():
         field_path = f'{path}.{name}' if path else str(name)
         if name not in slot_types:
@@ -234,15 +234,15 @@ def _plain_value(value: Any, truncate_length: int | None, no_arr: bool, no_str: 
         return list(value)
     if isinstance(value, str):
         if no_str:
-            return '<string length: <{}>>'.format(len(value))
+            return f'<string length: <{len(value)}>>'
         if truncate_length is not None and len(value) > truncate_length:
             return value[:truncate_length] + '...'
         return value
     if isinstance(value, (list, tuple, array.array)) or type(value).__name__ == 'ndarray':
         items = value.tolist() if hasattr(value, 'tolist') else list(value)
         if no_arr:
-            return '<sequence type: {}, length: {}>'.format(_sequence_element_name(items),
-                                                            len(items))
+            return (f'<sequence type: {_sequence_element_name(items)}, '
+                    f'length: {len(items)}>')
         truncated = truncate_length is not None and len(items) > truncate_length
         if truncated:
             items = items[:truncate_length]

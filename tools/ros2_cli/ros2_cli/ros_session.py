@@ -14,8 +14,10 @@ from ros2_cli.errors import CliError
 RELIABILITY_CHOICES = ('system_default', 'reliable', 'best_effort')
 DURABILITY_CHOICES = ('system_default', 'transient_local', 'volatile')
 HISTORY_CHOICES = ('system_default', 'keep_last', 'keep_all')
-#: How long list/type lookups let discovery settle, in seconds (ros2cli's --spin-time idea).
-DEFAULT_SPIN_TIME = 1.0
+#: How long list/type lookups let discovery run, in seconds (ros2cli's --spin-time). Without
+#: ros2cli's daemon every command discovers the graph anew; on this machine a participant is
+#: sometimes seen only after ~2 s, so the lists wait this long.
+DEFAULT_SPIN_TIME = 2.5
 
 
 class StopFlag:
@@ -53,34 +55,42 @@ def _check_network_rule() -> None:
         )
 
 
+#: The process-wide stop request: set by SIGINT/SIGTERM, checked by every wait loop.
+STOP = StopFlag()
+
+
+def stopped(node: Any | None = None) -> bool:
+    """Return True once SIGINT/SIGTERM arrived (or the node's context went away)."""
+    return bool(STOP) or (node is not None and not node.context.ok())
+
+
 @contextmanager
-def ros_node(verb: str, stop_flag: StopFlag | None = None) -> Iterator[Any]:
+def ros_node(verb: str) -> Iterator[Any]:
     """Start rclpy with a hidden node ``_ros2cli_<verb>_<pid>`` and tear everything down after.
 
-    With ``stop_flag`` the command handles SIGINT/SIGTERM itself (clean bag closing); otherwise
-    rclpy's default handlers raise KeyboardInterrupt / shut the context down.
+    SIGINT/SIGTERM set ``STOP`` instead of rclpy's handlers shutting the context under a running
+    wait, so every verb winds down cleanly (a bag being recorded is closed properly).
     """
     _check_network_rule()
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    options = SignalHandlerOptions.NO if stop_flag is not None else SignalHandlerOptions.ALL
     context = rclpy.Context()
-    rclpy.init(args=[], context=context, signal_handler_options=options)
-    if stop_flag is not None:
-        stop_flag.install()
+    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
+    STOP.install()
     node = rclpy.create_node(f'_ros2cli_{verb}_{os.getpid()}', context=context,
                              start_parameter_services=False,
                              enable_rosout=False)
     try:
         yield node
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        try:
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=context)
 
 
-def spin_for(node: Any, seconds: float, until: Callable[[], bool] | None = None,
-             stop_flag: StopFlag | None = None) -> bool:
+def spin_for(node: Any, seconds: float, until: Callable[[], bool] | None = None) -> bool:
     """Spin ``node`` up to ``seconds`` (forever when negative); True as soon as ``until()`` is."""
     import rclpy
 
@@ -91,25 +101,28 @@ def spin_for(node: Any, seconds: float, until: Callable[[], bool] | None = None,
         while True:
             if until is not None and until():
                 return True
-            if stop_flag is not None and stop_flag:
-                return False
-            if not node.context.ok():
+            if stopped(node):
                 return False
             remaining = 0.05 if deadline is None else deadline - time.monotonic()
             if remaining <= 0:
                 return until is not None and until()
-            executor.spin_once(timeout_sec=min(0.05, remaining))
+            try:
+                executor.spin_once(timeout_sec=min(0.05, remaining))
+            except rclpy.executors.ExternalShutdownException:
+                return False  # SIGINT/SIGTERM through rclpy's handlers: the caller winds down
     finally:
         executor.remove_node(node)
         executor.shutdown(timeout_sec=0)
 
 
 def settle_graph(node: Any, query: Callable[[], Any], spin_time: float,
-                 minimum: float = 0.3, stable_for: float = 0.3) -> Any:
-    """Return ``query()`` once its answer held still for ``stable_for`` s (bounded by spin_time).
+                 minimum: float | None = None, stable_for: float = 0.3) -> Any:
+    """Return ``query()`` after ``minimum`` s (default: all of spin_time) once it held still.
 
-    Without ros2cli's daemon every command discovers the graph anew; this waits just long enough.
+    Without ros2cli's daemon every command discovers the graph anew; this waits for it.
     """
+    if minimum is None:
+        minimum = spin_time
     start = time.monotonic()
     last = query()
     last_change = start
@@ -185,6 +198,11 @@ def adapted_subscription_qos(node: Any, topic: str, reliability: str | None,
     return make_qos(reliability, durability, depth)
 
 
+def qos_key(profile: Any) -> tuple[int, int]:
+    """Return what decides whether a subscription matches: (reliability, durability)."""
+    return int(profile.reliability), int(profile.durability)
+
+
 def topic_types(node: Any, topic: str) -> list[str]:
     """Types the graph knows for ``topic`` (empty if it is not in the graph)."""
     for name, types in node.get_topic_names_and_types():
@@ -194,5 +212,5 @@ def topic_types(node: Any, topic: str) -> list[str]:
 
 
 def expand_topic_name(node: Any, topic: str) -> str:
-    """Resolve a relative topic name the way rclpy would for this node (``chatter`` -> /chatter)."""
+    """Resolve a relative name the way rclpy would for this node (``chatter`` -> /chatter)."""
     return node.resolve_topic_name(topic) if not topic.startswith('/') else topic

@@ -37,7 +37,8 @@ def add_arguments(subparsers: Any) -> None:
     type_verb.set_defaults(handler=type_main)
 
     call = verbs.add_parser('call', help='Call a service')
-    call.add_argument('service_name', help="Name of the ROS service to call (e.g. '/add_two_ints')")
+    call.add_argument('service_name',
+                      help="Name of the ROS service to call (e.g. '/add_two_ints')")
     call.add_argument('service_type', help="Type of the ROS service (e.g. 'std_srvs/srv/Empty')")
     call.add_argument('values', nargs='?', default='{}',
                       help="Values to fill the request with in YAML format (e.g. '{a: 1, b: 2}')")
@@ -84,7 +85,8 @@ def type_main(args: argparse.Namespace) -> int:
             return next((types for each, types in node.get_service_names_and_types()
                          if each == name), [])
 
-        types = ros_session.settle_graph(node, query, args.spin_time)
+        ros_session.spin_for(node, args.spin_time, until=lambda: bool(query()))
+        types = query()
         if not types:
             raise CliError(f"Unknown service '{name}'")
         for each in types:
@@ -95,7 +97,7 @@ def type_main(args: argparse.Namespace) -> int:
 def _wait_for_service(node: Any, client: Any, name: str, wait_timeout: float) -> None:
     start = time.monotonic()
     while not client.wait_for_service(timeout_sec=1.0):
-        if not node.context.ok():
+        if ros_session.stopped(node):
             raise KeyboardInterrupt
         if wait_timeout >= 0 and time.monotonic() - start >= wait_timeout:
             raise CliError(
@@ -124,7 +126,7 @@ def call_main(args: argparse.Namespace) -> int:
                 ros_session.spin_for(node, args.response_timeout, until=future.done)
                 if not future.done():
                     client.remove_pending_request(future)
-                    if not node.context.ok():
+                    if ros_session.stopped(node):
                         raise KeyboardInterrupt
                     raise CliError(f"no response from '{name}' within "
                                    f'{args.response_timeout:g} s')
@@ -135,7 +137,7 @@ def call_main(args: argparse.Namespace) -> int:
                     print(f'response:\n{message_to_yaml(response)}', flush=True)
                 else:
                     print(f'response:\n{response!r}\n', flush=True)
-                if args.rate is None:
+                if args.rate is None or ros_session.stopped(node):
                     break
                 ros_session.spin_for(node, max(0.0, 1.0 / args.rate
                                                - (time.monotonic() - started)))

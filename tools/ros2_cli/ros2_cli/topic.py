@@ -141,8 +141,10 @@ def info_main(args: argparse.Namespace) -> int:
     """``ros2 topic info TOPIC [-v]``."""
     with ros_session.ros_node('topic') as node:
         topic = ros_session.expand_topic_name(node, args.topic_name)
+        ros_session.spin_for(node, args.spin_time,
+                             until=lambda: bool(ros_session.topic_types(node, topic)))
         types = ros_session.settle_graph(node, lambda: ros_session.topic_types(node, topic),
-                                         args.spin_time)
+                                         0.5, minimum=0.3)
         if not types:
             raise CliError(f"Unknown topic '{topic}'")
         publishers = node.get_publishers_info_by_topic(topic)
@@ -163,8 +165,9 @@ def type_main(args: argparse.Namespace) -> int:
     """``ros2 topic type TOPIC``."""
     with ros_session.ros_node('topic') as node:
         topic = ros_session.expand_topic_name(node, args.topic_name)
-        types = ros_session.settle_graph(node, lambda: ros_session.topic_types(node, topic),
-                                         args.spin_time)
+        ros_session.spin_for(node, args.spin_time,
+                             until=lambda: bool(ros_session.topic_types(node, topic)))
+        types = ros_session.topic_types(node, topic)
         if not types:
             raise CliError(f"Unknown topic '{topic}'")
         for each in types:
@@ -214,7 +217,7 @@ def pub_main(args: argparse.Namespace) -> int:
             period = 1.0 / args.rate
             count = 0
             next_time = time.monotonic()
-            while node.context.ok():
+            while not ros_session.stopped(node):
                 count += 1
                 publisher.publish(message)
                 if args.print_nth and (count - 1) % args.print_nth == 0:
@@ -223,7 +226,7 @@ def pub_main(args: argparse.Namespace) -> int:
                     break
                 next_time += period
                 ros_session.spin_for(node, max(0.0, next_time - time.monotonic()))
-            if qos.reliability == ReliabilityPolicy.RELIABLE:
+            if qos.reliability == ReliabilityPolicy.RELIABLE and not ros_session.stopped(node):
                 publisher.wait_for_all_acked(Duration(seconds=2))
             if args.keep_alive > 0:
                 ros_session.spin_for(node, args.keep_alive)
@@ -261,9 +264,9 @@ def format_value(value: Any, truncate_length: int | None, no_arr: bool, no_str: 
 
 def _resolve_echo_type(node: Any, topic: str, given: str | None, spin_time: float) -> Any:
     if given:
-        # Still give discovery a moment so QoS can be adapted to the publishers.
-        ros_session.settle_graph(node, lambda: len(node.get_publishers_info_by_topic(topic)),
-                                 min(spin_time, 1.0), minimum=0.2, stable_for=0.2)
+        # A moment for discovery so QoS can be adapted to the publishers from the start.
+        ros_session.spin_for(node, 0.5, until=lambda: bool(
+            node.get_publishers_info_by_topic(topic)))
         return get_message_class(given)
     found = ros_session.spin_for(node, spin_time,
                                  until=lambda: bool(ros_session.topic_types(node, topic)))
@@ -271,8 +274,7 @@ def _resolve_echo_type(node: Any, topic: str, given: str | None, spin_time: floa
         raise CliError(f"could not determine the type of '{topic}': it is not in the graph "
                        f'after {spin_time:g} s; give the type (ros2 topic echo {topic} '
                        'pkg/msg/Type) or check the publisher and ROS_DOMAIN_ID')
-    ros_session.settle_graph(node, lambda: len(node.get_publishers_info_by_topic(topic)),
-                             0.5, minimum=0.2, stable_for=0.2)
+    ros_session.spin_for(node, 0.5, until=lambda: bool(node.get_publishers_info_by_topic(topic)))
     types = ros_session.topic_types(node, topic)
     if len(types) > 1:
         raise CliError(f"'{topic}' has more than one type ({', '.join(types)}); give one")
@@ -280,7 +282,12 @@ def _resolve_echo_type(node: Any, topic: str, given: str | None, spin_time: floa
 
 
 def echo_main(args: argparse.Namespace) -> int:
-    """``ros2 topic echo TOPIC [TYPE] [--once] [--field F] [--full-length]``."""
+    """``ros2 topic echo TOPIC [TYPE] [--once] [--field F] [--full-length]``.
+
+    The subscription's QoS follows the publishers (transient local when they all are, so latched
+    topics print their last message); it is re-created when publishers discovered later need a
+    different QoS and nothing has arrived yet.
+    """
     truncate_length = None if args.full_length else args.truncate_length
     if args.message_type:
         get_message_class(args.message_type)  # fail on a bad type before touching the network
@@ -289,8 +296,6 @@ def echo_main(args: argparse.Namespace) -> int:
     with ros_session.ros_node('echo') as node:
         topic = ros_session.expand_topic_name(node, args.topic_name)
         message_class = _resolve_echo_type(node, topic, args.message_type, args.spin_time)
-        qos = ros_session.adapted_subscription_qos(node, topic, args.qos_reliability,
-                                                   args.qos_durability, args.qos_depth)
         received = {'count': 0}
 
         def on_message(data: bytes) -> None:
@@ -307,16 +312,31 @@ def echo_main(args: argparse.Namespace) -> int:
                 sys.stdout.write('---\n')
             sys.stdout.flush()
 
-        node.create_subscription(message_class, topic, on_message, qos, raw=True)
-        timeout = -1.0 if args.timeout is None else args.timeout
+        def adapted() -> Any:
+            return ros_session.adapted_subscription_qos(node, topic, args.qos_reliability,
+                                                        args.qos_durability, args.qos_depth)
+
+        qos = adapted()
+        subscription = node.create_subscription(message_class, topic, on_message, qos, raw=True)
+        deadline = None if args.timeout is None else time.monotonic() + args.timeout
         try:
-            if args.once:
-                got = ros_session.spin_for(node, timeout, until=lambda: received['count'] > 0)
-            else:
-                ros_session.spin_for(node, timeout)
-                got = received['count'] > 0
+            while not ros_session.stopped(node):
+                if args.once and received['count']:
+                    break
+                if deadline is not None and time.monotonic() >= deadline:
+                    break
+                step = 0.2 if deadline is None else max(0.0, min(0.2,
+                                                                 deadline - time.monotonic()))
+                ros_session.spin_for(node, step, until=lambda: args.once and received['count'] > 0)
+                if not received['count']:
+                    wanted = adapted()
+                    if ros_session.qos_key(wanted) != ros_session.qos_key(qos):
+                        node.destroy_subscription(subscription)
+                        qos = wanted
+                        subscription = node.create_subscription(message_class, topic,
+                                                                on_message, qos, raw=True)
         except KeyboardInterrupt:
             return 0
-        if not got and args.timeout is not None:
+        if not received['count'] and args.timeout is not None:
             raise CliError(f"no message on '{topic}' within {args.timeout:g} s")
     return 0

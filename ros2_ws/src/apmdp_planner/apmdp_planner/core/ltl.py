@@ -26,6 +26,7 @@ __all__ = [
     "atomic_propositions",
     "buchi_automaton",
     "conjuncts",
+    "display",
     "is_satisfiable",
     "negated_propositions",
     "normalize",
@@ -281,9 +282,12 @@ def negated_propositions(formula: str) -> list[str]:
 
 
 def syntax_tree(formula: str) -> tuple:
-    """Return the formula as nested tuples: ``("ap", name)``, ``("tt",)``, ``("ff",)`` or
-    ``(operator, child, ...)`` with Spot's operator names (Not X F G U R W M And Or Implies
-    Equiv Xor). Independent checkers (tests) evaluate words on this tree."""
+    """Return the formula as nested tuples, Spot's operator names as tags.
+
+    Leaves are ``("ap", name)``, ``("tt",)`` and ``("ff",)``; other nodes are
+    ``(operator, child, ...)`` with operator one of Not X F G U R W M And Or Implies Equiv Xor.
+    Independent checkers (tests) evaluate words on this tree.
+    """
     def build(node: spot.formula) -> tuple:
         kind = node.kindstr()
         if kind == "ap":
@@ -315,3 +319,30 @@ def accepts_lasso(
     automaton = spot.translate(parse(formula))
     word = spot.parse_word(text, automaton.get_dict())
     return bool(automaton.intersects(word.as_automaton()))
+
+
+_INFIX = {"U": "U", "R": "R", "W": "W", "M": "M", "Implies": "->", "Equiv": "<->", "Xor": "xor"}
+
+
+def display(formula: str) -> str:
+    """Return the formula in Spot's syntax with spaces for people: ``F bakery & G !cafe``.
+
+    The result parses back to the same formula; it is used in refusal reasons.
+    """
+    def show(node: tuple, top: bool = False) -> str:
+        kind = node[0]
+        if kind == "ap":
+            return node[1]
+        if kind in ("tt", "ff"):
+            return "true" if kind == "tt" else "false"
+        if kind == "Not":
+            return "!" + show(node[1])
+        if kind in ("X", "F", "G"):
+            return f"{kind} " + show(node[1])
+        if kind in ("And", "Or"):
+            text = f" {'&' if kind == 'And' else '|'} ".join(show(child) for child in node[1:])
+        else:
+            text = f"{show(node[1])} {_INFIX[kind]} {show(node[2])}"
+        return text if top else f"({text})"
+
+    return show(syntax_tree(formula), top=True)

@@ -39,6 +39,7 @@ def ground_predicate(
     robot_xy: tuple[float, float],
     max_distance_m: float = DEFAULT_MAX_DISTANCE_M,
     resolver: RelationResolver | None = None,
+    embedder: TextEmbedder | None = None,
 ) -> SymbolGrounding:
     """Return the grounding of ``predicate.symbol``.
 
@@ -50,8 +51,9 @@ def ground_predicate(
         landmarks: the map's landmarks (``SemanticMap.landmarks`` or a list), for positions.
         robot_xy: robot position in the map frame; viewpoint relations depend on it.
         max_distance_m: the largest figure-to-ground distance that satisfies a relation.
-        resolver: maps the relation phrase to a canonical relation; without one only known
-            phrasings are accepted.
+        resolver: maps the relation phrase to a canonical relation.
+        embedder: when no resolver is given, unknown relation phrases go to the most similar
+            known relation by this embedder; with neither, only known phrasings are accepted.
 
     Returns:
         The chosen landmark, its score (the product of REG scores for relations) and the
@@ -77,7 +79,7 @@ def ground_predicate(
             score=float(best.score),
             candidates=tuple(figure_candidates),
         )
-    relation = (resolver or RelationResolver()).resolve(predicate.relation)
+    relation = (resolver or _resolver_for(embedder)).resolve(predicate.relation)
     expected = ground_count(relation)
     if len(ground_candidates) != expected:
         raise SpatialRelationError(
@@ -166,6 +168,19 @@ class SpatialPredicateGrounder:
             self.max_distance_m,
             self.resolver,
         )
+
+
+_RESOLVERS: dict[int, tuple[object, RelationResolver]] = {}
+
+
+def _resolver_for(embedder: TextEmbedder | None) -> RelationResolver:
+    """Return a resolver for the embedder, kept so relation phrases are embedded once."""
+    key = id(embedder)
+    cached = _RESOLVERS.get(key)
+    if cached is None or cached[0] is not embedder:
+        cached = (embedder, RelationResolver(embedder))
+        _RESOLVERS[key] = cached
+    return cached[1]
 
 
 def _landmarks_by_id(landmarks: Mapping[str, Landmark] | Sequence[Landmark]) -> dict[str, Landmark]:

@@ -187,7 +187,6 @@ def layout_map(name: str, specs: Sequence[LandmarkSpec],
 
 def map_from_lang2ltl_json(path: str | os.PathLike[str], name: str | None = None,
                            parameters: LayoutParameters = LayoutParameters()) -> SemanticMap:
-    """Build a map (no images) from one Lang2LTL landmark JSON, named after the file by default.
-    """
+    """Build a map (no images) from one Lang2LTL landmark JSON, named after the file by default."""
     specs = read_lang2ltl_landmarks(path)
     return layout_map(name or Path(path).stem, specs, parameters)

@@ -7,7 +7,13 @@ from pathlib import Path
 
 from semantic_map.core.errors import MapError
 
-__all__ = ["BUNDLED_MAPS", "bundled_map_path", "bundled_maps_folder"]
+__all__ = [
+    "BUNDLED_MAPS",
+    "bundled_map_path",
+    "bundled_maps_folder",
+    "lang2ltl_data_folder",
+    "resolve_map_path",
+]
 
 #: Maps shipped in the package's ``maps/`` folder.
 BUNDLED_MAPS = ("boston",)
@@ -41,3 +47,36 @@ def bundled_map_path(name: str = "boston") -> Path:
         raise MapError(str(folder), "", f"no bundled map named '{name}'; bundled maps: "
                        f"{', '.join(BUNDLED_MAPS)}")
     return folder
+
+
+def lang2ltl_data_folder() -> Path:
+    """Return the Lang2LTL data folder (``data/lang2ltl`` of the repository).
+
+    ``$LANG2LTL2_DATA`` when set, else found from ``$LANG2LTL2_ROOT`` or from this module's place
+    in the source tree; the folder must hold ``osm_landmarks/``.
+    """
+    candidates = []
+    if os.environ.get("LANG2LTL2_DATA"):
+        candidates.append(Path(os.environ["LANG2LTL2_DATA"]))
+    if os.environ.get("LANG2LTL2_ROOT"):
+        candidates.append(Path(os.environ["LANG2LTL2_ROOT"]) / "data" / "lang2ltl")
+    # <root>/ros2_ws/src/semantic_map/semantic_map/core/paths.py
+    candidates.append(Path(__file__).resolve().parents[5] / "data" / "lang2ltl")
+    for candidate in candidates:
+        if (candidate / "osm_landmarks").is_dir():
+            return candidate
+    raise MapError(str(candidates[-1]), "", "the Lang2LTL data folder (with osm_landmarks/) is "
+                   "missing; set LANG2LTL2_DATA to it")
+
+
+def resolve_map_path(value: str) -> Path:
+    """Return the map folder a ``map_path`` parameter names.
+
+    An empty value means the bundled boston map, a bare name of a bundled map ("boston") that
+    map, anything else a folder path (``~`` expanded).
+    """
+    if not value:
+        return bundled_map_path()
+    if value in BUNDLED_MAPS and not Path(value).exists():
+        return bundled_map_path(value)
+    return Path(value).expanduser()

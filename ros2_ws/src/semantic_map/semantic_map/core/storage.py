@@ -234,7 +234,7 @@ def _parse(document: Any, problems: _Problems, folder: Path | None) -> SemanticM
     version = document.get("version", FORMAT_VERSION)
     if version != FORMAT_VERSION:
         problems.add("version", f"this loader reads version {FORMAT_VERSION}, got {version!r}")
-    name = _text(document.get("name", ""), "name", problems, required=False) or ""
+    map_name = _text(document.get("name", ""), "name", problems, required=False) or ""
     frame_id = _text(document.get("frame_id", "map"), "frame_id", problems) or "map"
     resolved_folder = folder.resolve() if folder is not None else None
 
@@ -330,7 +330,7 @@ def _parse(document: Any, problems: _Problems, folder: Path | None) -> SemanticM
                                           tuple(captions))
     if problems.items:
         return None
-    return SemanticMap(name=name, waypoints=waypoints, edges=edges, landmarks=landmarks,
+    return SemanticMap(name=map_name, waypoints=waypoints, edges=edges, landmarks=landmarks,
                        frame_id=frame_id)
 
 

@@ -55,9 +55,9 @@ def default_model_dir() -> Path:
 class TrainingOptions:
     """Hyper-parameters of ``train`` (the defaults made the shipped weights)."""
 
-    epochs: int = 40
+    epochs: int = 30
     batch_size: int = 64
-    learning_rate: float = 2e-3
+    learning_rate: float = 3e-3
     warmup_steps: int = 200
     word_dropout: float = 0.1
     split_seed: int = 0
@@ -66,8 +66,8 @@ class TrainingOptions:
     permutations: int = 3
     paraphrases: int = 1
     compositions: int = 2000
-    embedding_size: int = 128
-    hidden_size: int = 256
+    embedding_size: int = 96
+    hidden_size: int = 192
     layers: int = 2
     dropout: float = 0.2
     split: str = "utterance"
@@ -92,6 +92,20 @@ def _pad(sequences: Sequence[Sequence[int]]) -> torch.Tensor:
     for row, sequence in enumerate(sequences):
         out[row, : len(sequence)] = torch.tensor(sequence, dtype=torch.long)
     return out
+
+
+def _batches(
+    pairs: list[tuple[str, tuple[str, ...]]], batch_size: int, rng: random.Random
+) -> list[list[tuple[str, tuple[str, ...]]]]:
+    """Shuffle, bucket by target length (less padding), and shuffle the batch order."""
+    rng.shuffle(pairs)
+    window = batch_size * 20
+    batches = []
+    for start in range(0, len(pairs), window):
+        block = sorted(pairs[start: start + window], key=lambda pair: len(pair[1]))
+        batches.extend(block[i: i + batch_size] for i in range(0, len(block), batch_size))
+    rng.shuffle(batches)
+    return batches
 
 
 def decode_batch(
@@ -230,11 +244,9 @@ def train(
             split.train, seed=options.seed + epoch, permutations=options.permutations,
             paraphrases=options.paraphrases, compositions=options.compositions,
         )
-        rng.shuffle(pairs)
         model.train()
         epoch_loss = 0.0
-        for start in range(0, len(pairs), options.batch_size):
-            chunk = pairs[start: start + options.batch_size]
+        for chunk in _batches(pairs, options.batch_size, rng):
             sources = []
             for text, _ in chunk:
                 ids = source_vocabulary.encode(tokenize(text)) or [1]
@@ -255,9 +267,9 @@ def train(
             nn.utils.clip_grad_norm_(model.parameters(), 1.0)
             optimizer.step()
             scheduler.step()
-            epoch_loss += float(loss) * len(chunk)
+            epoch_loss += loss.item() * len(chunk)
             bar.update(1)
-            bar.set_postfix(epoch=epoch + 1, loss=f"{float(loss):.4f}",
+            bar.set_postfix(epoch=epoch + 1, loss=f"{loss.item():.4f}",
                             best_val=f"{max(best_accuracy, 0):.3f}")
         decoded = decode_batch(model, source_vocabulary, target, validation_utterances)
         correct = sum(tokens == gold for (tokens, _), gold in zip(decoded, validation_targets))

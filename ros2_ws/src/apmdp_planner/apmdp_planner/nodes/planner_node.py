@@ -1,0 +1,162 @@
+"""The ``planner`` node: every ``/grounded_ltl`` becomes a ``/plan`` (feasible or a refusal).
+
+Subscribes ``/grounded_ltl`` (GroundedLTL), ``/semantic_map`` (latched), ``/robot_pose``
+(PoseStamped; the nearest waypoint is the start); publishes ``/plan`` (Plan); serves
+``/plan_task`` (PlanTask). Planning itself is ``apmdp_planner.core.planner.plan_task``.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap
+from lang2ltl2_msgs.srv import PlanTask
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from apmdp_planner.conversions import graph_from_map_msg, plan_to_msg
+from apmdp_planner.core.errors import PlannerError
+from apmdp_planner.core.planner import PlanResult, WaypointGraph, plan_task
+
+try:  # the map server's own constant, when semantic_map provides it
+    from semantic_map.qos import MAP_QOS
+except ImportError:  # pragma: no cover - fallback with the same profile (DESIGN.md)
+    MAP_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                         reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+__all__ = ["PLAN_QOS", "PlannerConfig", "PlannerNode", "main"]
+
+#: Plans, commands and status: reliable, volatile, depth 10.
+PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+EXECUTOR_THREADS = 4
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Parameters of the planner node, read once."""
+
+    start_waypoint: str
+    explain_infeasible: bool
+
+
+class PlannerNode(Node):
+    """Answers grounded formulas with plans over the latest semantic map."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("planner", **kwargs)
+        self.declare_parameter("start_waypoint", "", ParameterDescriptor(
+            description="Start waypoint used until a /robot_pose arrives; empty: the map's first"))
+        self.declare_parameter("explain_infeasible", True, ParameterDescriptor(
+            description="Diagnose refusals (which conjuncts/landmarks make the task infeasible)"))
+        self.config = PlannerConfig(
+            start_waypoint=self.get_parameter("start_waypoint").value,
+            explain_infeasible=bool(self.get_parameter("explain_infeasible").value),
+        )
+        self._lock = threading.Lock()
+        self._graph: WaypointGraph | None = None
+        self._pose: tuple[float, float] | None = None
+        inputs = MutuallyExclusiveCallbackGroup()
+        planning = MutuallyExclusiveCallbackGroup()
+        self.plan_publisher = self.create_publisher(Plan, "plan", PLAN_QOS)
+        self.create_subscription(SemanticMap, "semantic_map", self._on_map, MAP_QOS,
+                                 callback_group=inputs)
+        self.create_subscription(PoseStamped, "robot_pose", self._on_pose, PLAN_QOS,
+                                 callback_group=inputs)
+        self.create_subscription(GroundedLTL, "grounded_ltl", self._on_grounded, PLAN_QOS,
+                                 callback_group=planning)
+        self.create_service(PlanTask, "plan_task", self._on_plan_task, callback_group=planning)
+        self.get_logger().info("planner ready: /grounded_ltl -> /plan, service /plan_task")
+
+    @property
+    def has_map(self) -> bool:
+        """Whether a semantic map has been received."""
+        with self._lock:
+            return self._graph is not None
+
+    def _on_map(self, message: SemanticMap) -> None:
+        try:
+            graph = graph_from_map_msg(message)
+        except PlannerError as error:
+            self.get_logger().error(f"ignoring semantic map {message.name!r}: {error}")
+            return
+        with self._lock:
+            self._graph = graph
+        self.get_logger().info(
+            f"map {message.name!r}: {len(graph.ids)} waypoints, {len(graph.propositions)} landmarks")
+
+    def _on_pose(self, message: PoseStamped) -> None:
+        with self._lock:
+            self._pose = (message.pose.position.x, message.pose.position.y)
+
+    def plan(self, ltl_formula: str, start_waypoint: str = "") -> PlanResult:
+        """Plan on the current map from ``start_waypoint`` or the robot's nearest waypoint."""
+        with self._lock:
+            graph, pose = self._graph, self._pose
+        if graph is None:
+            return PlanResult(False, "no semantic map received yet on /semantic_map; start the "
+                                     "map server (ros2 run semantic_map map_server_node)",
+                              ltl=ltl_formula)
+        start = start_waypoint
+        if not start:
+            if pose is not None:
+                start = graph.nearest_waypoint(*pose)
+            elif self.config.start_waypoint:
+                start = self.config.start_waypoint
+            elif graph.ids:
+                start = graph.ids[0]
+            else:
+                return PlanResult(False, "the semantic map has no waypoints", ltl=ltl_formula)
+        try:
+            return plan_task(ltl_formula, graph, start, explain=self.config.explain_infeasible)
+        except PlannerError as error:  # a node never dies on bad input
+            return PlanResult(False, str(error), ltl=ltl_formula)
+
+    def _on_grounded(self, message: GroundedLTL) -> None:
+        if not message.success:
+            reason = message.error or "grounding failed without a reason"
+            result = PlanResult(False, f"grounding failed: {reason}", ltl=message.ltl)
+        elif not message.ltl.strip():
+            result = PlanResult(False, "the grounded LTL formula is empty", ltl=message.ltl)
+        else:
+            result = self.plan(message.ltl)
+        plan = plan_to_msg(result, command=message.command, ltl=message.ltl,
+                           stamp=self.get_clock().now().to_msg())
+        self.plan_publisher.publish(plan)
+        verdict = "plan" if result.feasible else f"refusal ({result.reason})"
+        self.get_logger().info(f"{message.ltl!r} -> {verdict}")
+
+    def _on_plan_task(self, request: PlanTask.Request, response: PlanTask.Response
+                      ) -> PlanTask.Response:
+        result = self.plan(request.ltl, request.start_waypoint)
+        response.plan = plan_to_msg(result, ltl=request.ltl,
+                                    stamp=self.get_clock().now().to_msg())
+        return response
+
+
+def main(args: list[str] | None = None) -> None:
+    """Run the planner node."""
+    rclpy.init(args=args)
+    node = PlannerNode()
+    executor = MultiThreadedExecutor(num_threads=EXECUTOR_THREADS)
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

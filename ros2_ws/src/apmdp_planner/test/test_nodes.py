@@ -1,0 +1,206 @@
+"""Node tests: planner and sim_base in a private rclpy context on this run's own domain."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from conftest import TEST_DOMAIN_ID  # noqa: E402
+from geometry_msgs.msg import PoseStamped  # noqa: E402
+from lang2ltl2_msgs.action import NavigateTo  # noqa: E402
+from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap, TaskStatus  # noqa: E402
+from lang2ltl2_msgs.srv import PlanTask, SetEdgeBlocked  # noqa: E402
+from rclpy.action import ActionClient  # noqa: E402
+from rclpy.executors import MultiThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from semantic_map.conversions import map_to_msg  # noqa: E402
+from semantic_map.core.model import Edge, Landmark, SemanticMap as MapModel, Waypoint  # noqa: E402
+from std_srvs.srv import Trigger  # noqa: E402
+
+from apmdp_planner.nodes.planner_node import MAP_QOS, PLAN_QOS, PlannerNode  # noqa: E402
+from apmdp_planner.nodes.sim_base_node import SimBaseNode  # noqa: E402
+
+TIMEOUT_S = 15.0
+
+
+def grid_map() -> MapModel:
+    """A 3 x 5 street grid, 10 m blocks: cafe at i_0_4, bank at i_2_4, museum at i_2_0."""
+    waypoints = {f"i_{r}_{c}": Waypoint(f"i_{r}_{c}", 10.0 * c, 10.0 * r)
+                 for r in range(3) for c in range(5)}
+    edges = [Edge(f"i_{r}_{c}", f"i_{r}_{c + 1}", 10.0) for r in range(3) for c in range(4)]
+    edges += [Edge(f"i_{r}_{c}", f"i_{r + 1}_{c}", 10.0) for r in range(2) for c in range(5)]
+    def landmark(identifier: str, waypoint: str) -> Landmark:
+        w = waypoints[waypoint]
+        return Landmark(identifier, identifier.title(), {"amenity": identifier}, w.x, w.y, waypoint)
+    landmarks = {lm.id: lm for lm in (landmark("cafe", "i_0_4"), landmark("bank", "i_2_4"),
+                                      landmark("museum", "i_2_0"))}
+    return MapModel("test_grid", waypoints, edges, landmarks)
+
+
+def wait_for(predicate: Callable[[], bool], timeout: float = TIMEOUT_S) -> bool:
+    """Poll a handshake condition (a message arrived, a subscriber matched) until it holds."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    return predicate()
+
+
+class Probe(Node):
+    """The test's own node: publishes the map and commands, records plans and status."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("probe", **kwargs)
+        self.map_publisher = self.create_publisher(SemanticMap, "semantic_map", MAP_QOS)
+        self.grounded_publisher = self.create_publisher(GroundedLTL, "grounded_ltl", PLAN_QOS)
+        self.plan_publisher = self.create_publisher(Plan, "plan", PLAN_QOS)
+        self.plans: list[Plan] = []
+        self.statuses: list[TaskStatus] = []
+        self.poses: list[PoseStamped] = []
+        self.create_subscription(Plan, "plan", self.plans.append, PLAN_QOS)
+        self.create_subscription(TaskStatus, "task_status", self.statuses.append, PLAN_QOS)
+        self.create_subscription(PoseStamped, "robot_pose", self.poses.append, PLAN_QOS)
+        self.plan_client = self.create_client(PlanTask, "plan_task")
+        self.block_client = self.create_client(SetEdgeBlocked, "set_edge_blocked")
+        self.stop_client = self.create_client(Trigger, "stop")
+        self.navigate_client = ActionClient(self, NavigateTo, "navigate_to")
+
+    def call(self, client, request):
+        assert client.wait_for_service(timeout_sec=TIMEOUT_S)
+        future = client.call_async(request)
+        assert wait_for(future.done)
+        return future.result()
+
+    def status_where(self, predicate) -> TaskStatus | None:
+        return next((s for s in list(self.statuses) if predicate(s)), None)
+
+
+@pytest.fixture
+def graph_nodes():
+    context = rclpy.context.Context()
+    rclpy.init(context=context, domain_id=TEST_DOMAIN_ID)
+    planner = PlannerNode(context=context)
+    base = SimBaseNode(context=context, parameter_overrides=[
+        Parameter("speed_mps", value=100.0), Parameter("start_waypoint", value="i_0_0"),
+        Parameter("publish_rate_hz", value=50.0)])
+    probe = Probe(context=context)
+    executor = MultiThreadedExecutor(num_threads=6, context=context)
+    for node in (planner, base, probe):
+        executor.add_node(node)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    probe.map_publisher.publish(map_to_msg(grid_map(), include_images=False))
+    assert wait_for(lambda: planner.has_map and bool(probe.poses))
+    assert wait_for(lambda: planner._pose is not None)
+    assert wait_for(lambda: probe.grounded_publisher.get_subscription_count() > 0
+                    and probe.plan_publisher.get_subscription_count() > 1)
+    try:
+        yield planner, base, probe
+    finally:
+        executor.shutdown()
+        for node in (planner, base, probe):
+            node.destroy_node()
+        rclpy.shutdown(context=context)
+        spinner.join(timeout=5)
+
+
+def grounded(ltl: str, success: bool = True, error: str = "") -> GroundedLTL:
+    return GroundedLTL(command=f"command for {ltl}", success=success, error=error, ltl=ltl)
+
+
+def test_grounded_ltl_becomes_a_plan_that_the_base_executes(graph_nodes):
+    _, _, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("F(cafe & F bank)"))
+    assert wait_for(lambda: probe.plans)
+    plan = probe.plans[0]
+    assert plan.feasible and plan.waypoints[0] == "i_0_0" and plan.waypoints[-1] == "i_2_4"
+    assert plan.command == "command for F(cafe & F bank)" and plan.ltl == "F(cafe & F bank)"
+    assert plan.cost == pytest.approx(60.0) and not plan.is_lasso
+    assert [label.waypoint_id for label in plan.labels] == list(plan.waypoints)
+    done = lambda: probe.status_where(lambda s: s.state == TaskStatus.DONE)  # noqa: E731
+    assert wait_for(lambda: done() is not None)
+    assert list(done().visited) == list(plan.waypoints)
+    assert done().progress == "satisfied" and done().current_waypoint == "i_2_4"
+
+
+def test_failed_grounding_is_answered_with_a_refusal_and_the_base_stays(graph_nodes):
+    _, _, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("", success=False, error="no landmark 'zoo'"))
+    assert wait_for(lambda: probe.plans)
+    assert not probe.plans[0].feasible and "no landmark 'zoo'" in probe.plans[0].reason
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.ABORTED))
+    aborted = probe.status_where(lambda s: s.state == TaskStatus.ABORTED)
+    assert "no landmark 'zoo'" in aborted.message and aborted.current_waypoint == "i_0_0"
+
+
+def test_infeasible_formula_is_refused_before_motion(graph_nodes):
+    _, base, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("F cafe & G !cafe"))
+    assert wait_for(lambda: probe.plans)
+    assert not probe.plans[0].feasible and "contradict" in probe.plans[0].reason
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.ABORTED))
+    assert base._at == "i_0_0" and not base._route
+
+
+def test_plan_task_service(graph_nodes):
+    _, _, probe = graph_nodes
+    response = probe.call(probe.plan_client, PlanTask.Request(ltl="F museum", start_waypoint=""))
+    assert response.plan.feasible and response.plan.waypoints[-1] == "i_2_0"
+    response = probe.call(probe.plan_client, PlanTask.Request(ltl="F lm_x", start_waypoint=""))
+    assert not response.plan.feasible and "'lm_x' is not a landmark" in response.plan.reason
+
+
+def test_blocking_an_edge_mid_run_triggers_a_replan(graph_nodes):
+    _, base, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("F(cafe & F bank)"))
+    assert wait_for(lambda: probe.plans and probe.status_where(
+        lambda s: s.state == TaskStatus.RUNNING))
+    plan = probe.plans[0]
+    last_edge = plan.waypoints[-2], plan.waypoints[-1]  # i_1_4 - i_2_4 on the way to the bank
+    response = probe.call(probe.block_client, SetEdgeBlocked.Request(
+        from_id=last_edge[0], to_id=last_edge[1], blocked=True))
+    assert response.success, response.message
+    done = lambda: probe.status_where(lambda s: s.state == TaskStatus.DONE)  # noqa: E731
+    assert wait_for(lambda: done() is not None)
+    walk = list(done().visited)
+    used = {frozenset(pair) for pair in zip(walk, walk[1:], strict=False)}
+    assert frozenset(last_edge) not in used and walk[-1] == "i_2_4"
+    assert base.replan_count >= 1
+    assert probe.status_where(lambda s: "replanned" in s.message) is not None
+
+
+def test_lasso_runs_until_stopped_and_a_new_plan_preempts(graph_nodes):
+    _, base, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("G F cafe & G F museum"))
+    assert wait_for(lambda: probe.plans)
+    assert probe.plans[0].is_lasso
+    cycle_length = len(probe.plans[0].cycle)
+    assert wait_for(lambda: len(base._visited) > len(probe.plans[0].waypoints) + cycle_length)
+    assert probe.status_where(lambda s: s.state == TaskStatus.DONE) is None
+    response = probe.call(probe.stop_client, Trigger.Request())
+    assert response.success
+    assert wait_for(lambda: not base._route)
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.IDLE
+                                               and "stopped" in s.message))
+
+
+def test_navigate_to_action(graph_nodes):
+    _, _, probe = graph_nodes
+    assert probe.navigate_client.wait_for_server(timeout_sec=TIMEOUT_S)
+    feedback: list[str] = []
+    goal_future = probe.navigate_client.send_goal_async(
+        NavigateTo.Goal(waypoint_id="i_2_4"),
+        feedback_callback=lambda message: feedback.append(message.feedback.current_waypoint))
+    assert wait_for(goal_future.done)
+    result_future = goal_future.result().get_result_async()
+    assert wait_for(result_future.done)
+    result = result_future.result().result
+    assert result.success, result.message
+    assert feedback and feedback[-1] == "i_2_4"

@@ -1,0 +1,172 @@
+"""Evaluation of lifted translators by Spot equivalence (never by string), per split and pattern.
+
+Splits (``lang2ltl2 lt eval --split ...``):
+
+* ``utterance``: the test part of the utterance split, seed 0, with the shipped model (trained on
+  that split's train part).
+* ``formula``: the formula-holdout test part with the formula-holdout model (trained on that
+  split's train part only), next to the retrieval baseline (nearest training command's formula,
+  symbols substituted).
+* ``new``: the hand-written new phrasings of ``data/new_phrasings.csv`` (never trained on), with
+  the shipped model.
+"""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+from apmdp_planner.core.errors import FormulaError
+from apmdp_planner.core.ltl import are_equivalent
+from lang2ltl2_grounding.core.errors import TranslationError
+from lang2ltl2_grounding.core.lt.dataset import (
+    Example,
+    formula_split,
+    load_dataset,
+    utterance_split,
+)
+from lang2ltl2_grounding.core.types import Translation
+
+__all__ = [
+    "EvaluationResult",
+    "FORMULA_CHECKPOINT_NAME",
+    "NEW_PHRASINGS_FILE",
+    "equivalent",
+    "evaluate",
+    "format_table",
+    "load_new_phrasings",
+    "run_evaluation",
+]
+
+NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.csv"
+#: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
+FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
+
+
+@dataclass
+class EvaluationResult:
+    """Accuracy of one system on one example set."""
+
+    name: str
+    total: int = 0
+    correct: int = 0
+    per_pattern: dict[str, list[int]] = field(default_factory=dict)
+    failures: list[tuple[str, str, str]] = field(default_factory=list)
+
+    @property
+    def accuracy(self) -> float:
+        """Fraction correct (0 for an empty set)."""
+        return self.correct / self.total if self.total else 0.0
+
+
+@lru_cache(maxsize=100_000)
+def equivalent(predicted: str, gold: str) -> bool:
+    """Spot language equivalence of two infix formulas; an unparsable prediction is wrong."""
+    try:
+        return are_equivalent(predicted, gold)
+    except FormulaError:
+        return False
+
+
+def evaluate(
+    name: str,
+    translate_batch: Callable[[list[str]], list[Translation | TranslationError]],
+    examples: Sequence[Example],
+) -> EvaluationResult:
+    """Translate every example's utterance and score by Spot equivalence with its formula.
+
+    A TranslationError (refusal) counts as wrong.
+    """
+    result = EvaluationResult(name=name)
+    outputs = translate_batch([e.utterance for e in examples])
+    for example, output in zip(examples, outputs):
+        predicted = output.lifted_ltl if isinstance(output, Translation) else f"<{output}>"
+        ok = isinstance(output, Translation) and equivalent(predicted, example.infix)
+        counts = result.per_pattern.setdefault(example.pattern, [0, 0])
+        counts[1] += 1
+        result.total += 1
+        if ok:
+            counts[0] += 1
+            result.correct += 1
+        else:
+            result.failures.append((example.utterance, example.infix, predicted))
+    return result
+
+
+def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
+    """Load the hand-written set (columns ``utterance, ltl`` [infix], ``pattern``)."""
+    examples = []
+    with Path(path).open(newline="", encoding="utf-8") as handle:
+        for row in csv.DictReader(handle):
+            examples.append(
+                Example(
+                    utterance=row["utterance"].strip(),
+                    prefix=(),
+                    infix=row["ltl"].strip(),
+                    pattern=row.get("pattern", "").strip() or "unknown",
+                    nprops=0,
+                )
+            )
+    return examples
+
+
+def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) -> str:
+    """Render results as a plain-text table (overall, then per pattern)."""
+    lines = [f"{'evaluation':48s} {'correct':>8s} {'total':>6s} {'accuracy':>9s}"]
+    lines.append("-" * len(lines[0]))
+    for result in results:
+        lines.append(f"{result.name:48s} {result.correct:8d} {result.total:6d} "
+                     f"{100 * result.accuracy:8.2f}%")
+    if per_pattern:
+        for result in results:
+            lines.append("")
+            lines.append(f"per pattern: {result.name}")
+            for pattern in sorted(result.per_pattern):
+                good, total = result.per_pattern[pattern]
+                lines.append(f"  {pattern:46s} {good:8d} {total:6d} "
+                             f"{100 * good / total:8.2f}%")
+    return "\n".join(lines)
+
+
+def run_evaluation(
+    split: str = "all",
+    model_dir: Path | str | None = None,
+    retrieval: bool = True,
+) -> list[EvaluationResult]:
+    """Evaluate the shipped models on ``utterance``, ``formula``, ``new`` or ``all``."""
+    from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
+
+    if split not in ("utterance", "formula", "new", "all"):
+        raise ValueError(f"unknown split {split!r}; use utterance, formula, new or all")
+    examples = load_dataset()
+    results = []
+    needs_main = split in ("utterance", "new", "all")
+    translator = EmbeddedTranslator(model_dir) if needs_main else None
+    if split in ("utterance", "all"):
+        test = utterance_split(examples, 0).test
+        results.append(evaluate("utterance split seed 0 test (embedded)",
+                                translator.translate_batch, test))
+        if retrieval:
+            from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
+
+            baseline = RetrievalTranslator(utterance_split(examples, 0).train)
+            results.append(evaluate("utterance split seed 0 test (retrieval)",
+                                    baseline.translate_batch, test))
+    if split in ("formula", "all"):
+        holdout = formula_split(examples)
+        formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME)
+        results.append(evaluate("formula holdout test (embedded)",
+                                formula_model.translate_batch, holdout.test))
+        if retrieval:
+            from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
+
+            baseline = RetrievalTranslator(holdout.train)
+            results.append(evaluate("formula holdout test (retrieval)",
+                                    baseline.translate_batch, holdout.test))
+    if split in ("new", "all"):
+        results.append(evaluate("new phrasings (embedded)", translator.translate_batch,
+                                load_new_phrasings()))
+    return results

@@ -1,0 +1,237 @@
+"""Remote LT backend: retrieval-augmented prompting of an OpenAI-compatible chat API.
+
+As in Lang2LTL's GPT-4 baseline: the ``k`` training commands most similar to the lifted command
+(sentence-embedding cosine, ``retrieval.py``) are given as in-context examples with their
+formulas in Spot infix; the answer is parsed and checked with Spot (through the
+``apmdp_planner.core.ltl`` adapter): it must parse and use only the command's symbols. An invalid
+answer is sent back once with the reason; a second invalid answer raises RemoteTranslationError.
+
+HTTP: standard library only (urllib). Timeouts per request, retries with exponential backoff on
+HTTP 429 and 5xx, connection errors and timeouts; other HTTP errors fail at once. The API key is
+read from the environment variable named by ``api_key_env`` (no Authorization header is sent
+when it is unset, which local servers such as vLLM, Ollama or llama.cpp accept).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import socket
+import time
+import urllib.error
+import urllib.request
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
+
+from apmdp_planner.core.errors import FormulaError
+from apmdp_planner.core.ltl import atomic_propositions, normalize
+from lang2ltl2_grounding.core.errors import RemoteBackendError, TranslationError
+from lang2ltl2_grounding.core.lt.dataset import Example, symbols_in_order
+from lang2ltl2_grounding.core.lt.translator import check_lifted_command
+from lang2ltl2_grounding.core.types import Translation
+
+__all__ = [
+    "RemoteTranslationError",
+    "RemoteTranslator",
+    "build_messages",
+    "parse_answer",
+]
+
+RETRYABLE_STATUS = frozenset({408, 409, 425, 429, 500, 502, 503, 504})
+SYSTEM_PROMPT = (
+    "You translate robot commands into linear temporal logic (LTL). In a lifted command each "
+    "place is replaced by one of the symbols a, b, c, d, h. Answer with exactly one LTL formula "
+    "in Spot infix syntax (operators F G X U W M R ! & | -> <->, parentheses) that uses only the "
+    "symbols of the command, on a single line, with no explanation."
+)
+
+
+class RemoteTranslationError(RemoteBackendError, TranslationError):
+    """The remote backend failed (network, HTTP status) or gave no valid formula."""
+
+
+class Retriever(Protocol):
+    """Anything with ``nearest`` like ``RetrievalTranslator``."""
+
+    def nearest(self, commands: Sequence[str], k: int = 1) -> list[list[tuple[Example, float]]]:
+        """Return the k most similar examples per command."""
+
+
+def build_messages(command: str, examples: Sequence[Example]) -> list[dict[str, str]]:
+    """Return the chat messages: the instructions, the examples, then the command."""
+    shots = "\n\n".join(f"Command: {e.utterance}\nLTL: {e.infix}" for e in examples)
+    return [
+        {"role": "system", "content": SYSTEM_PROMPT},
+        {"role": "user", "content": f"{shots}\n\nCommand: {command}\nLTL:"},
+    ]
+
+
+def parse_answer(answer: str, command: str) -> str:
+    """Extract and check the formula of a chat answer; return it as Spot prints it.
+
+    Raises RemoteTranslationError when there is no formula, Spot cannot parse it, or it uses a
+    symbol that is not in the command.
+    """
+    text = re.sub(r"```[a-zA-Z]*", "", answer or "").replace("```", "").strip()
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    labelled = [line for line in lines if line.lower().startswith("ltl:")]
+    candidate = (labelled[-1][4:] if labelled else (lines[0] if lines else "")).strip()
+    candidate = candidate.strip("`'\" ").rstrip(".")
+    if not candidate:
+        raise RemoteTranslationError(f"the remote model gave an empty answer for {command!r}")
+    try:
+        formula = normalize(candidate)
+        used = set(atomic_propositions(formula))
+    except FormulaError as error:
+        raise RemoteTranslationError(
+            f"the remote model's answer {candidate!r} is not a Spot formula: {error}"
+        ) from error
+    allowed = set(symbols_in_order(command.lower().split())) | set(
+        symbols_in_order(re.findall(r"[a-z0-9]+", command.lower()))
+    )
+    extra = sorted(used - allowed)
+    if extra:
+        raise RemoteTranslationError(
+            f"the remote model's answer {candidate!r} uses {', '.join(extra)}, which the command "
+            f"{command!r} does not mention (allowed: {', '.join(sorted(allowed))})"
+        )
+    return formula
+
+
+class RemoteTranslator:
+    """LT through an OpenAI-compatible ``/chat/completions`` endpoint."""
+
+    def __init__(
+        self,
+        base_url: str = "https://api.openai.com/v1",
+        model: str = "gpt-4o",
+        api_key_env: str = "OPENAI_API_KEY",
+        timeout_s: float = 30.0,
+        max_retries: int = 3,
+        backoff_s: float = 1.0,
+        k: int = 8,
+        retriever: Retriever | None = None,
+        examples: Sequence[Example] | None = None,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
+        """Configure the endpoint; the retriever (MiniLM over the dataset) loads lazily.
+
+        ``examples`` are the pool of in-context examples (default: the whole lifted dataset);
+        ``retriever`` overrides the embedding retrieval (tests use a cheap one).
+        """
+        if not base_url:
+            raise RemoteTranslationError("the remote LT backend needs a base_url, e.g. "
+                                         "http://127.0.0.1:8000/v1")
+        self.base_url = base_url.rstrip("/")
+        self.model = model
+        self.api_key_env = api_key_env
+        self.timeout_s = float(timeout_s)
+        self.max_retries = int(max_retries)
+        self.backoff_s = float(backoff_s)
+        self.k = int(k)
+        self._retriever = retriever
+        self._examples = examples
+        self._sleep = sleep
+
+    @property
+    def retriever(self) -> Retriever:
+        """The example retriever (created on first use)."""
+        if self._retriever is None:
+            from lang2ltl2_grounding.core.lt.dataset import load_dataset
+            from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
+
+            self._retriever = RetrievalTranslator(self._examples or load_dataset())
+        return self._retriever
+
+    def _post(self, messages: list[dict[str, str]]) -> str:
+        """POST one chat request with retries; return the answer text."""
+        url = f"{self.base_url}/chat/completions"
+        body = json.dumps(
+            {"model": self.model, "messages": messages, "temperature": 0}
+        ).encode("utf-8")
+        headers = {"Content-Type": "application/json"}
+        key = os.environ.get(self.api_key_env, "") if self.api_key_env else ""
+        if key:
+            headers["Authorization"] = f"Bearer {key}"
+        last_reason = ""
+        for attempt in range(self.max_retries + 1):
+            if attempt:
+                self._sleep(self.backoff_s * 2 ** (attempt - 1))
+            request = urllib.request.Request(url, data=body, headers=headers, method="POST")
+            try:
+                with urllib.request.urlopen(request, timeout=self.timeout_s) as response:
+                    payload = json.loads(response.read().decode("utf-8"))
+                return str(payload["choices"][0]["message"]["content"] or "")
+            except urllib.error.HTTPError as error:
+                detail = error.read().decode("utf-8", "replace")[:200]
+                last_reason = f"HTTP {error.code} from {url}: {detail}"
+                if error.code in (401, 403):
+                    raise RemoteTranslationError(
+                        f"{last_reason}; set the API key in the environment variable "
+                        f"{self.api_key_env!r}"
+                    ) from error
+                if error.code not in RETRYABLE_STATUS:
+                    raise RemoteTranslationError(
+                        f"{last_reason}; check base_url and model ({self.model!r})"
+                    ) from error
+            except (TimeoutError, socket.timeout) as error:
+                last_reason = f"no answer from {url} within {self.timeout_s:g} s ({error})"
+            except urllib.error.URLError as error:
+                if isinstance(error.reason, (TimeoutError, socket.timeout)):
+                    last_reason = f"no answer from {url} within {self.timeout_s:g} s"
+                else:
+                    last_reason = f"cannot reach {url}: {error.reason}"
+            except (ValueError, KeyError, IndexError, TypeError) as error:
+                raise RemoteTranslationError(
+                    f"{url} answered something that is not an OpenAI chat completion ({error}); "
+                    "check base_url"
+                ) from error
+        raise RemoteTranslationError(
+            f"the remote LT backend failed after {self.max_retries + 1} attempts: {last_reason}; "
+            "check that the server runs and base_url is right, or use the embedded backend"
+        )
+
+    def _translate_valid(self, command: str, examples: Sequence[Example]) -> Translation:
+        messages = build_messages(command, examples)
+        answer = self._post(messages)
+        try:
+            return Translation(parse_answer(answer, command), confidence=1.0)
+        except RemoteTranslationError as first_error:
+            messages = [
+                *messages,
+                {"role": "assistant", "content": answer},
+                {"role": "user", "content": f"That answer is invalid: {first_error}. Reply with "
+                 "one corrected formula only."},
+            ]
+            second = self._post(messages)
+            try:
+                return Translation(parse_answer(second, command), confidence=1.0)
+            except RemoteTranslationError as error:
+                raise RemoteTranslationError(
+                    f"the remote model ({self.model!r}) gave no valid formula for {command!r} in "
+                    f"two tries: {error}; rephrase the command or use the embedded backend"
+                ) from error
+
+    def translate(self, lifted_command: str) -> Translation:
+        """Translate one lifted command; raise TranslationError / RemoteTranslationError."""
+        check_lifted_command(lifted_command)
+        (neighbours,) = self.retriever.nearest([lifted_command], self.k)
+        return self._translate_valid(lifted_command, [e for e, _ in reversed(neighbours)])
+
+    def translate_batch(
+        self, lifted_commands: Sequence[str]
+    ) -> list[Translation | TranslationError]:
+        """Translate many, one request each; failures are returned in place."""
+        results: list[Translation | TranslationError] = []
+        for command in lifted_commands:
+            try:
+                results.append(self.translate(command))
+            except TranslationError as error:
+                results.append(error)
+        return results
+
+    def options(self) -> dict[str, Any]:
+        """The endpoint settings (no key), for logs."""
+        return {"base_url": self.base_url, "model": self.model, "api_key_env": self.api_key_env,
+                "timeout_s": self.timeout_s, "max_retries": self.max_retries, "k": self.k}

@@ -1,0 +1,206 @@
+"""Lifted translators behind one interface: ``translate`` and ``translate_batch``.
+
+``EmbeddedTranslator`` (the default backend) runs the model shipped in
+``lang2ltl2_grounding/models/lt/`` on the CPU, offline; ``make_translator("remote", ...)`` gives
+the retrieval-augmented LLM backend of ``remote.py``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, Protocol
+
+import torch
+
+from apmdp_planner.core.errors import FormulaError
+from apmdp_planner.core.ltl import prefix_to_infix
+from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
+from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
+from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.model import BOS, ModelConfig, Seq2Seq, Vocabulary
+from lang2ltl2_grounding.core.lt.train import CHECKPOINT_NAME, _pad, default_model_dir
+from lang2ltl2_grounding.core.types import Translation
+
+__all__ = [
+    "DEFAULT_MIN_CONFIDENCE",
+    "MAX_COMMAND_WORDS",
+    "EmbeddedTranslator",
+    "LiftedTranslator",
+    "check_lifted_command",
+    "make_translator",
+]
+
+#: Below this mean token probability a translation is refused (TranslationError). On the
+#: utterance test split and the new phrasings correct answers are almost all above 0.9.
+DEFAULT_MIN_CONFIDENCE = 0.5
+#: Longer commands are refused: the model never saw one that long.
+MAX_COMMAND_WORDS = 120
+
+
+class LiftedTranslator(Protocol):
+    """What every LT backend offers."""
+
+    def translate(self, lifted_command: str) -> Translation:
+        """Translate one lifted command to lifted LTL (Spot infix)."""
+
+    def translate_batch(
+        self, lifted_commands: Sequence[str]
+    ) -> list[Translation | TranslationError]:
+        """Translate many; a failure is returned in place, never raised."""
+
+
+def check_lifted_command(lifted_command: object) -> list[str]:
+    """Validate a lifted command and return its tokens; raise TranslationError if unusable."""
+    if not isinstance(lifted_command, str) or not lifted_command.strip():
+        raise TranslationError(
+            "the lifted command is empty; give a command whose places are replaced by the "
+            "symbols a, b, c, d, h, e.g. 'go to a and then b, and always avoid c'"
+        )
+    tokens = tokenize(lifted_command)
+    if not symbols_in_order(tokens):
+        raise TranslationError(
+            f"the lifted command {lifted_command!r} contains no lifted symbol (a, b, c, d or h); "
+            "run referring-expression recognition and lifting first, so that each place is "
+            "replaced by a symbol, e.g. 'go to a and then b'"
+        )
+    if len(tokens) > MAX_COMMAND_WORDS:
+        raise TranslationError(
+            f"the lifted command has {len(tokens)} words, more than {MAX_COMMAND_WORDS}; "
+            "split it into shorter commands"
+        )
+    return tokens
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+class EmbeddedTranslator:
+    """The shipped seq2seq model with constrained decoding (CPU, offline)."""
+
+    def __init__(
+        self,
+        model_dir: Path | str | None = None,
+        min_confidence: float = DEFAULT_MIN_CONFIDENCE,
+        checkpoint_name: str = CHECKPOINT_NAME,
+    ) -> None:
+        """Load and verify the weights; raise ModelFileError naming the file if unusable."""
+        folder = Path(model_dir) if model_dir is not None else default_model_dir()
+        path = folder / checkpoint_name
+        checksum_path = path.with_name(path.name + ".sha256")
+        if not path.is_file():
+            raise ModelFileError(
+                f"LT model weights not found at {path}; restore them from the repository or "
+                "run 'lang2ltl2 lt train'"
+            )
+        if not checksum_path.is_file():
+            raise ModelFileError(
+                f"checksum file {checksum_path} is missing; restore it from the repository or "
+                "retrain with 'lang2ltl2 lt train' (which writes it)"
+            )
+        expected = checksum_path.read_text(encoding="utf-8").split()
+        if not expected or expected[0] != _sha256(path):
+            raise ModelFileError(
+                f"LT model weights {path} do not match {checksum_path} (corrupt or replaced); "
+                "restore both from the repository or run 'lang2ltl2 lt train'"
+            )
+        try:
+            checkpoint = torch.load(path, map_location="cpu", weights_only=True)
+            self.source_vocabulary = Vocabulary(checkpoint["source_tokens"])
+            self.target_vocabulary = Vocabulary(checkpoint["target_tokens"])
+            config = ModelConfig(**checkpoint["config"])
+            self.model = Seq2Seq(config)
+            self.model.load_state_dict(checkpoint["state_dict"])
+        except Exception as error:  # any unpickling or shape problem means a bad file
+            raise ModelFileError(
+                f"cannot load LT model weights {path}: {error}; restore the file from the "
+                "repository or run 'lang2ltl2 lt train'"
+            ) from error
+        self.model.eval()
+        self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
+        self.path = path
+        self.min_confidence = min_confidence
+
+    def _decode(self, token_lists: Sequence[list[str]]) -> list[tuple[tuple[str, ...], float]]:
+        allowed = [frozenset(symbols_in_order(tokens)) for tokens in token_lists]
+        source = _pad([self.source_vocabulary.encode(tokens) for tokens in token_lists])
+        with torch.inference_mode():
+            memory, mask, state = self.model.encode(source)
+            holder = {"state": state}
+
+            def step(previous: torch.Tensor) -> torch.Tensor:
+                logits, holder["state"] = self.model.decode(
+                    previous.unsqueeze(1), holder["state"], memory, mask
+                )
+                return logits[:, 0]
+
+            decoded = greedy_decode(
+                step, self.target_vocabulary.tokens, self.target_vocabulary.index[BOS], allowed
+            )
+        return [(d.tokens, d.confidence) for d in decoded]
+
+    def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
+        try:
+            infix = prefix_to_infix(list(tokens))
+        except FormulaError as error:  # cannot happen with the constrained decoder
+            raise TranslationError(f"the model produced no valid formula for {command!r}: "
+                                   f"{error}") from error
+        if confidence < self.min_confidence:
+            raise TranslationError(
+                f"the translation of {command!r} is uncertain (confidence {confidence:.2f} < "
+                f"{self.min_confidence:.2f}; best guess {infix!r}); rephrase it with the usual "
+                "patterns (visit, then, always avoid, until, at most n times...) or use the "
+                "remote backend"
+            )
+        return Translation(lifted_ltl=infix, confidence=round(confidence, 6))
+
+    def translate(self, lifted_command: str) -> Translation:
+        """Translate one lifted command to lifted LTL in Spot infix.
+
+        Raises TranslationError for an empty command, one without lifted symbols, or when the
+        model's confidence is below ``min_confidence``.
+        """
+        tokens = check_lifted_command(lifted_command)
+        (prefix, confidence), = self._decode([tokens])
+        return self._finish(lifted_command, prefix, confidence)
+
+    def translate_batch(
+        self, lifted_commands: Sequence[str], batch_size: int = 128
+    ) -> list[Translation | TranslationError]:
+        """Translate many commands, in order; each failure is returned as its TranslationError."""
+        results: list[Translation | TranslationError | None] = [None] * len(lifted_commands)
+        valid: list[tuple[int, list[str]]] = []
+        for index, command in enumerate(lifted_commands):
+            try:
+                valid.append((index, check_lifted_command(command)))
+            except TranslationError as error:
+                results[index] = error
+        # Sorting by length keeps padding (and so the work of short commands) small.
+        valid.sort(key=lambda item: len(item[1]))
+        for start in range(0, len(valid), batch_size):
+            chunk = valid[start: start + batch_size]
+            decoded = self._decode([tokens for _, tokens in chunk])
+            for (index, _), (prefix, confidence) in zip(chunk, decoded):
+                try:
+                    results[index] = self._finish(lifted_commands[index], prefix, confidence)
+                except TranslationError as error:
+                    results[index] = error
+        return [r for r in results if r is not None]
+
+
+def make_translator(backend: str = "embedded", **options: Any) -> LiftedTranslator:
+    """Create an LT backend: ``"embedded"`` (EmbeddedTranslator) or ``"remote"``.
+
+    ``options`` go to the backend's constructor (for remote: base_url, model, api_key_env,
+    timeout_s, ...). Raises TranslationError for an unknown backend name.
+    """
+    if backend == "embedded":
+        return EmbeddedTranslator(**options)
+    if backend == "remote":
+        from lang2ltl2_grounding.core.lt.remote import RemoteTranslator
+
+        return RemoteTranslator(**options)
+    raise TranslationError(f"unknown LT backend {backend!r}; use 'embedded' or 'remote'")
+

@@ -1,0 +1,113 @@
+"""Lifting: replace each referring expression of a command by a symbol, and parse it.
+
+Symbols are given in order of first appearance (``a b c d h``, Lang2LTL's set). Two mentions
+of the same expression (same words, ignoring case and a leading article) get the same symbol,
+so "visit the bank at most twice, and go to the bank only after the park" lifts to "visit a at
+most twice, and go to a only after b".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from lang2ltl2_grounding.core.errors import InvalidCommandError, UnsupportedCommandError
+from lang2ltl2_grounding.core.srer.parser import parse_expression
+from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, SpatialPredicate
+
+__all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
+
+#: Longest command accepted (the same limit as the grounding pipeline's).
+MAX_COMMAND_CHARACTERS = 2000
+_ARTICLES = ("the ", "a ", "an ")
+
+
+def validate_command(command: object) -> str:
+    """Return the command with its whitespace squeezed, or raise InvalidCommandError."""
+    if not isinstance(command, str):
+        raise InvalidCommandError(
+            f"the command must be text, got {type(command).__name__}; send a sentence such as "
+            "'go to the bakery'"
+        )
+    text = " ".join(command.split())
+    if not text:
+        raise InvalidCommandError(
+            "the command is empty; say where the robot should go, e.g. 'go to the bakery'"
+        )
+    if len(text) > MAX_COMMAND_CHARACTERS:
+        raise InvalidCommandError(
+            f"the command has {len(text)} characters, more than the limit of "
+            f"{MAX_COMMAND_CHARACTERS}; send one navigation command of a sentence or two"
+        )
+    return text
+
+
+def expression_key(expression: str) -> str:
+    """Return the identity of an expression for symbol sharing: lower case, no article."""
+    key = " ".join(expression.lower().split())
+    for article in _ARTICLES:
+        if key.startswith(article) and len(key) > len(article):
+            return key[len(article):]
+    return key
+
+
+def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
+    """Return the lifted command for character ``spans`` (start, end) of the REs of ``command``.
+
+    Raises UnsupportedCommandError when there is no span, more distinct expressions than
+    symbols, or an expression that gives a relation but no landmark to find.
+    """
+    ordered = sorted({(int(s), int(e)) for s, e in spans if 0 <= s < e <= len(command)})
+    kept: list[tuple[int, int]] = []
+    for start, end in ordered:
+        if kept and start < kept[-1][1]:
+            continue  # overlapping spans: keep the first
+        kept.append((start, end))
+    if not any(any(c.isalnum() for c in command[s:e]) for s, e in kept):
+        raise UnsupportedCommandError(
+            f"found no landmark or object in {command!r}; name the places the robot should go "
+            "to or avoid, e.g. 'go to the bakery and then the red car near the bank'"
+        )
+    symbols: dict[str, str] = {}
+    predicates: list[SpatialPredicate] = []
+    pieces: list[str] = []
+    cursor = 0
+    for start, end in kept:
+        expression = command[start:end].strip(" ,;:")
+        if not any(character.isalnum() for character in expression):
+            continue
+        key = expression_key(expression)
+        if key not in symbols:
+            if len(symbols) == len(LIFTED_SYMBOLS):
+                names = ", ".join(repr(p.expression) for p in predicates)
+                raise UnsupportedCommandError(
+                    f"the command names more than {len(LIFTED_SYMBOLS)} places ({names}, "
+                    f"{expression!r}, ...); Lang2LTL's symbol set has {len(LIFTED_SYMBOLS)}: "
+                    "split it into several commands"
+                )
+            symbol = LIFTED_SYMBOLS[len(symbols)]
+            symbols[key] = symbol
+            parsed = parse_expression(expression)
+            if parsed.relation and (not parsed.figure or parsed.figure.lower() in ("the", "a", "an")):
+                raise UnsupportedCommandError(
+                    f"{expression!r} says where ({parsed.relation} {' and '.join(parsed.grounds)})"
+                    " but not what to find there; name the landmark, e.g. 'the car "
+                    f"{parsed.relation} {' and '.join(parsed.grounds)}'"
+                )
+            predicates.append(
+                SpatialPredicate(
+                    symbol=symbol,
+                    expression=expression,
+                    relation=parsed.relation,
+                    figure=parsed.figure,
+                    grounds=parsed.grounds,
+                )
+            )
+        # Punctuation stripped off the expression's ends stays in the lifted command.
+        inner_start = command.index(expression, start)
+        pieces.append(command[cursor:inner_start])
+        pieces.append(symbols[key])
+        pieces.append(command[inner_start + len(expression):end])
+        cursor = end
+    pieces.append(command[cursor:])
+    lifted = "".join(pieces)
+    return LiftedCommand(command=command, lifted_command=lifted, predicates=tuple(predicates))

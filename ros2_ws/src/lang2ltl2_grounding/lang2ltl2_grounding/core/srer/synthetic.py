@@ -1,0 +1,357 @@
+"""Synthetic training and evaluation commands for the SRER tagger.
+
+A command is made from a lifted utterance of the Lang2LTL dataset ("go to a then b, always
+avoid c") by filling each symbol with a referring expression (RE): a landmark name of an OSM
+city file ("Panera Bread"), a kind of place from the OSM tags ("the supermarket", "a chinese
+restaurant"), an image-object phrase ("the red bicycle"), or a spatial RE built from those and
+a relation phrasing ("the red car to the right of the bakery", "the bench between the cafe and
+the bank"). The same symbol gets the same RE everywhere. A quarter of the commands join two
+utterances ("..., and always avoid c") so that composite commands are seen too.
+
+The split that the reported accuracy is measured on holds out both some lifted utterances and
+some cities' landmark names (and some object nouns): the evaluation commands combine held-out
+utterances with held-out names, so neither was seen in training.
+"""
+
+from __future__ import annotations
+
+import ast
+import csv
+import json
+import random
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from lang2ltl2_grounding.core.relations import RELATION_PHRASES, RELATIONS
+from lang2ltl2_grounding.core.srer.text import TOKEN_PATTERN
+from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS
+
+__all__ = [
+    "HELD_OUT_CITIES",
+    "Example",
+    "SyntheticGenerator",
+    "load_cities",
+    "load_lifted_utterances",
+    "split_utterances",
+]
+
+#: Cities whose landmark names are never used in training (Boston: the bundled demo map).
+HELD_OUT_CITIES: tuple[str, ...] = ("boston", "chicago_2", "denver_1", "san_diego_2", "columbus_1")
+
+_COLORS = (
+    "red", "blue", "green", "white", "black", "yellow", "gray", "grey", "brown", "orange",
+    "silver", "purple", "pink", "dark", "light blue", "dark green",
+)
+_SIZES = ("big", "small", "large", "tall", "little", "old", "new", "wooden", "metal", "parked",
+          "round", "tiny", "huge", "short")
+_OBJECTS = (
+    "car", "bicycle", "bike", "bench", "tree", "fire hydrant", "trash can", "mailbox",
+    "lamp post", "statue", "fountain", "sign", "stop sign", "door", "chair", "table", "couch",
+    "truck", "van", "bus", "motorcycle", "scooter", "traffic light", "street light", "pole",
+    "planter", "flower pot", "umbrella", "tent", "kiosk", "booth", "stairs", "staircase",
+    "elevator", "desk", "sofa", "refrigerator", "printer", "plant", "box", "crate", "barrel",
+    "dumpster", "recycling bin", "post box", "phone booth", "parking meter", "bollard", "gate",
+    "fence", "wall", "mural", "flag", "banner", "awning", "window", "entrance", "exit",
+    "vending machine", "water fountain", "picnic table", "bus shelter", "bike rack", "cone",
+    "traffic cone", "ladder", "cart", "stroller", "dog", "sculpture", "tower", "bridge",
+    "monument", "pillar", "arch", "garage door", "shed", "boat", "food truck", "taxi", "sedan",
+    "pickup truck", "suv", "jeep", "cabinet", "shelf", "lamp", "tv", "whiteboard", "sink",
+)
+#: Object nouns never used in training (a held-out generalization check).
+HELD_OUT_OBJECTS: tuple[str, ...] = (
+    "bicycle", "mailbox", "statue", "scooter", "planter", "kiosk", "dumpster", "sculpture",
+    "sedan", "whiteboard", "bollard", "awning",
+)
+_PLACE_KINDS = (
+    "bakery", "cafe", "coffee shop", "bank", "pharmacy", "gas station", "post office",
+    "hospital", "library", "school", "museum", "park", "playground", "parking lot", "bus stop",
+    "hotel", "restaurant", "bar", "pub", "supermarket", "grocery store", "bookstore", "gym",
+    "church", "theater", "theatre", "cinema", "clinic", "police station", "fire station",
+    "train station", "subway station", "laundromat", "barber shop", "salon", "florist",
+    "pizza place", "burger joint", "ice cream shop", "deli", "diner", "food court", "mall",
+    "market", "store", "shop", "office building", "apartment building", "tower", "building",
+    "house", "garage", "warehouse", "stadium", "court", "field", "plaza", "square", "corner",
+    "intersection", "crosswalk", "kitchen", "lobby", "hallway", "office", "classroom", "lab",
+    "conference room", "bathroom", "restroom", "dorm", "dormitory", "college", "university",
+    "embassy", "atm", "hair salon", "nail salon", "convenience store", "liquor store",
+    "clothing store", "shoe store", "pet store", "toy store", "hardware store", "car wash",
+    "dentist", "vet", "movie theater", "art gallery", "bike shop", "tea house", "noodle shop",
+    "sushi place", "steakhouse", "taco stand", "food stand", "hot pot restaurant",
+)
+_KIND_ADJECTIVES = ("", "", "", "", "big", "small", "new", "old", "nearest", "local", "busy",
+                    "crowded", "quiet", "famous", "little", "open", "closed")
+_DETERMINERS = ("the", "the", "the", "the", "the", "a", "a", "that", "this")
+_CONJUNCTIONS = (
+    ", and ", " and ", ". ", ", then ", " and then ", "; ", ", also ", ". also ", " while ",
+    ", but ", " but ", ". then ", ", and also ", ", ",
+)
+# How often each relation is drawn (viewpoint and near ones are the most common in speech).
+_RELATION_WEIGHTS = {relation: 1.0 for relation in RELATIONS}
+_RELATION_WEIGHTS.update({"left of": 2.0, "right of": 2.0, "near": 2.0, "in front of": 1.5,
+                          "behind": 1.5, "next to": 1.5, "between": 1.5})
+_ARTICLE_CONTEXT = frozenset({"single", "finite"})
+_PREFIXES = ("please ", "robot, ", "hey robot, ", "can you ", "i want you to ", "now ",
+             "ok, ", "spot, ", "could you ", "you should ")
+_SUFFIXES = (".", "!", " please", ".", " now", "?")
+#: Longer commands are drawn again (joined utterances can get very long).
+MAX_TOKENS = 70
+
+
+@dataclass(frozen=True)
+class Example:
+    """A synthetic command, its RE spans (token index ranges) and the lifted command."""
+
+    tokens: tuple[str, ...]
+    #: (start, end) token ranges of the REs, end exclusive, in order.
+    spans: tuple[tuple[int, int], ...]
+    #: The RE text of each span's symbol (for checking lifting).
+    symbols: tuple[str, ...]
+
+    def to_json(self) -> str:
+        """Return the example as one JSON line."""
+        return json.dumps(
+            {"tokens": list(self.tokens), "spans": [list(s) for s in self.spans],
+             "symbols": list(self.symbols)}
+        )
+
+    @staticmethod
+    def from_json(line: str) -> Example:
+        """Return the example of a JSON line written by :meth:`to_json`."""
+        data = json.loads(line)
+        return Example(tuple(data["tokens"]), tuple(tuple(s) for s in data["spans"]),
+                       tuple(data["symbols"]))
+
+
+def load_lifted_utterances(data_dir: Path) -> list[str]:
+    """Return the lifted utterances of the dataset, with and without punctuation, distinct."""
+    utterances: list[str] = []
+    for name in ("symbolic_batch12_noperm.csv", "symbolic_batch12_noperm_pun.csv"):
+        path = data_dir / name
+        with path.open(newline="", encoding="utf-8") as handle:
+            for row in csv.DictReader(handle):
+                ast.literal_eval(row["props"])  # the file is well formed
+                utterances.append(" ".join(row["utterance"].split()))
+    return list(dict.fromkeys(utterances))
+
+
+def split_utterances(utterances: Sequence[str], held_out_fraction: float = 0.15,
+                     seed: int = 7) -> tuple[list[str], list[str]]:
+    """Split utterances (grouped by their words without punctuation) into train / held out."""
+    groups: dict[str, list[str]] = {}
+    for utterance in utterances:
+        key = " ".join(re.findall(r"\w+", utterance.lower()))
+        groups.setdefault(key, []).append(utterance)
+    keys = sorted(groups)
+    random.Random(seed).shuffle(keys)
+    cut = int(len(keys) * held_out_fraction)
+    held_out = [u for key in keys[:cut] for u in groups[key]]
+    train = [u for key in keys[cut:] for u in groups[key]]
+    return train, held_out
+
+
+def load_cities(data_dir: Path) -> dict[str, dict[str, dict[str, str]]]:
+    """Return ``{city: {landmark name: tags}}`` of every OSM city file."""
+    cities = {}
+    for path in sorted((data_dir / "osm_landmarks").glob("*.json")):
+        cities[path.stem] = json.loads(path.read_text(encoding="utf-8"))
+    return cities
+
+
+def _kind_phrases(tags: dict[str, str]) -> list[str]:
+    """Return the ways to name a landmark by its kind: "supermarket", "chinese restaurant"."""
+    kinds = []
+    for key in ("shop", "amenity", "tourism", "leisure", "historic", "office", "building"):
+        value = tags.get(key, "")
+        if value and value not in ("yes", "no"):
+            kind = value.replace("_", " ").split(";")[0].strip().lower()
+            kinds.append(kind)
+            cuisine = tags.get("cuisine", "").replace("_", " ").split(";")[0].strip().lower()
+            if cuisine and key == "amenity":
+                kinds.append(f"{cuisine} {kind}")
+                kinds.append(f"{cuisine} place")
+    return kinds
+
+
+class SyntheticGenerator:
+    """Draw synthetic commands from lifted utterances, landmark names and kinds.
+
+    Args:
+        utterances: lifted utterances to fill.
+        names: landmark names to use as REs.
+        kinds: kinds of place ("supermarket", "thai restaurant").
+        objects: image-object nouns ("car", "bench").
+        seed: random seed.
+    """
+
+    def __init__(self, utterances: Sequence[str], names: Sequence[str], kinds: Sequence[str],
+                 objects: Sequence[str], seed: int = 0) -> None:
+        self.utterances = list(utterances)
+        self.names = list(names)
+        self.kinds = list(kinds)
+        self.objects = list(objects)
+        self.random = random.Random(seed)
+        by_relation: dict[str, list[str]] = {}
+        for phrase, relation in RELATION_PHRASES.items():
+            by_relation.setdefault(relation, []).append(phrase)
+        self.phrases_by_relation = {k: sorted(v) for k, v in by_relation.items()}
+        self.relations = sorted(by_relation)
+
+    @classmethod
+    def from_data(cls, data_dir: Path, part: str, seed: int = 0) -> SyntheticGenerator:
+        """Return the generator of the ``"train"`` or ``"held_out"`` part of the data."""
+        train_utterances, held_utterances = split_utterances(load_lifted_utterances(data_dir))
+        cities = load_cities(data_dir)
+        held = part == "held_out"
+        names, kinds = [], set(_PLACE_KINDS)
+        for city, landmarks in cities.items():
+            if (city in HELD_OUT_CITIES) != held:
+                continue
+            for name, tags in landmarks.items():
+                names.append(name)
+                kinds.update(_kind_phrases(tags))
+        objects = [o for o in _OBJECTS if (o in HELD_OUT_OBJECTS) == held]
+        if held:
+            objects += [o for o in _OBJECTS if o not in HELD_OUT_OBJECTS][:10]
+        utterances = held_utterances if held else train_utterances
+        return cls(utterances, sorted(set(names)), sorted(kinds), objects, seed)
+
+    # -- referring expressions ---------------------------------------------------------------
+    def _name(self) -> str:
+        name = self.random.choice(self.names)
+        if self.random.random() < 0.12 and not name.lower().startswith("the "):
+            name = "the " + name
+        return name
+
+    def _kind(self) -> str:
+        kind = self.random.choice(self.kinds)
+        adjective = self.random.choice(_KIND_ADJECTIVES)
+        determiner = self.random.choice(_DETERMINERS)
+        phrase = f"{adjective} {kind}".strip()
+        if determiner == "a" and phrase[0] in "aeiou":
+            determiner = "an"
+        return f"{determiner} {phrase}"
+
+    def _object(self) -> str:
+        noun = self.random.choice(self.objects)
+        roll = self.random.random()
+        if roll < 0.45:
+            noun = f"{self.random.choice(_COLORS)} {noun}"
+        elif roll < 0.65:
+            noun = f"{self.random.choice(_SIZES)} {noun}"
+        elif roll < 0.72:
+            noun = f"{self.random.choice(_SIZES)} {self.random.choice(_COLORS)} {noun}"
+        determiner = self.random.choice(_DETERMINERS)
+        if determiner == "a" and noun[0] in "aeiou":
+            determiner = "an"
+        return f"{determiner} {noun}"
+
+    def _simple(self, weights: tuple[float, float, float] = (0.4, 0.35, 0.25)) -> str:
+        roll = self.random.random()
+        if roll < weights[0]:
+            return self._name()
+        if roll < weights[0] + weights[1]:
+            return self._kind()
+        return self._object()
+
+    def referring_expression(self) -> str:
+        """Return one random RE; about 40% of them are spatial."""
+        if self.random.random() < 0.6:
+            return self._simple()
+        relation = self.random.choices(
+            self.relations, weights=[_RELATION_WEIGHTS.get(r, 1.0) for r in self.relations]
+        )[0]
+        phrase = self.random.choice(self.phrases_by_relation[relation])
+        figure = self._simple((0.15, 0.4, 0.45))
+        if relation == "between":
+            first, second = self._simple(), self._simple()
+            return f"{figure} {phrase} {first} and {second}"
+        return f"{figure} {phrase} {self._simple()}"
+
+    # -- commands ----------------------------------------------------------------------------
+    def _lifted(self) -> str:
+        """Return a lifted utterance, sometimes two joined with their symbols kept apart."""
+        first = self.random.choice(self.utterances)
+        if self.random.random() >= 0.25:
+            return first
+        used = _symbols_of(first)
+        second = self.random.choice(self.utterances)
+        needed = _symbols_of(second)
+        free = [s for s in LIFTED_SYMBOLS if s not in used]
+        if len(needed) > len(free):
+            return first
+        mapping = dict(zip(needed, free))
+        tokens = _split_words(second)
+        renamed = "".join(
+            mapping.get(token, token) if _is_symbol_token(tokens, i, set(needed)) else token
+            for i, token in enumerate(tokens)
+        )
+        return first + self.random.choice(_CONJUNCTIONS) + renamed
+
+    def example(self) -> Example:
+        """Return one synthetic command with its RE spans (at most MAX_TOKENS tokens)."""
+        while True:
+            example = self._draw()
+            if len(example.tokens) <= MAX_TOKENS:
+                return example
+
+    def _draw(self) -> Example:
+        """Return one synthetic command of any length."""
+        lifted = self._lifted()
+        roll = self.random.random()
+        if roll < 0.1:
+            lifted = self.random.choice(_PREFIXES) + lifted
+        elif roll < 0.25:
+            lifted = lifted + self.random.choice(_SUFFIXES)
+        pieces = _split_words(lifted)
+        symbols = _symbols_of(lifted)
+        fills = {symbol: self.referring_expression() for symbol in symbols}
+        casing = self.random.random()
+        tokens: list[str] = []
+        spans: list[tuple[int, int]] = []
+        span_symbols: list[str] = []
+        for index, piece in enumerate(pieces):
+            if _is_symbol_token(pieces, index, set(symbols)):
+                words = re.findall(TOKEN_PATTERN, fills[piece])
+                if casing < 0.3:
+                    words = [w.lower() for w in words]
+                spans.append((len(tokens), len(tokens) + len(words)))
+                span_symbols.append(piece)
+                tokens.extend(words)
+            else:
+                tokens.extend(re.findall(TOKEN_PATTERN, piece))
+        if casing > 0.9 and tokens:
+            tokens[0] = tokens[0][:1].upper() + tokens[0][1:]
+        return Example(tuple(tokens), tuple(spans), tuple(span_symbols))
+
+    def examples(self, count: int) -> list[Example]:
+        """Return ``count`` synthetic commands."""
+        return [self.example() for _ in range(count)]
+
+
+def _split_words(text: str) -> list[str]:
+    """Split text into words and the runs between them (joining them gives the text back)."""
+    return [piece for piece in re.split(r"(\w+)", text) if piece]
+
+
+def _is_symbol_token(pieces: Sequence[str], index: int, symbols: set[str]) -> bool:
+    """Return whether ``pieces[index]`` is a lifted symbol rather than, e.g., the article a."""
+    piece = pieces[index]
+    if piece not in symbols:
+        return False
+    if piece == "a":
+        following = [p for p in pieces[index + 1:] if p.strip()]
+        if following and following[0] in _ARTICLE_CONTEXT:
+            return False
+    return True
+
+
+def _symbols_of(lifted: str) -> list[str]:
+    """Return the symbols used in a lifted utterance, in order of first appearance."""
+    pieces = _split_words(lifted)
+    found: list[str] = []
+    for index, piece in enumerate(pieces):
+        if _is_symbol_token(pieces, index, set(LIFTED_SYMBOLS)) and piece not in found:
+            found.append(piece)
+    return found

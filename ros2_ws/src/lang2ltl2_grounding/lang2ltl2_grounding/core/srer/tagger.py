@@ -1,0 +1,208 @@
+"""The trained RE span tagger: features, decoding, loading with a checksum, saving.
+
+Tags are BIO over the tokens of :func:`~lang2ltl2_grounding.core.srer.text.tokenize`: B
+starts a referring expression, I continues it, O is outside. Decoding is a Viterbi pass that
+forbids an I right after an O (or at the start), so every decoded span is well formed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import zlib
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lang2ltl2_grounding.core.errors import ModelFileError
+
+__all__ = ["DEFAULT_MODEL_PATH", "SpanTagger", "TAGS", "sha256_of", "token_shape"]
+
+#: The committed model (trained by ``python -m lang2ltl2_grounding.core.srer.train``).
+DEFAULT_MODEL_PATH = Path(__file__).resolve().parents[2] / "models" / "srer" / "tagger.pt"
+
+TAGS: tuple[str, ...] = ("O", "B", "I")
+_PAD, _UNKNOWN = 0, 1
+_SHAPES = ("<pad>", "lower", "capitalized", "upper", "digit", "punctuation", "other")
+_MAX_NGRAMS = 24
+
+
+def token_shape(token: str) -> int:
+    """Return the shape class of a token (index into the shape embedding)."""
+    if any(character.isdigit() for character in token):
+        return 4
+    if not any(character.isalnum() for character in token):
+        return 5
+    if token.islower():
+        return 1
+    if token.isupper() and len(token) > 1:
+        return 3
+    if token[:1].isupper():
+        return 2
+    return 6
+
+
+def _ngrams(token: str, buckets: int) -> list[int]:
+    """Return the hashed character 2-, 3- and 4-grams of a token (ids 1..buckets)."""
+    text = f"<{token.lower()}>"
+    grams = [text[i:i + n] for n in (2, 3, 4) for i in range(len(text) - n + 1)]
+    ids = [zlib.crc32(gram.encode("utf-8")) % buckets + 1 for gram in grams]
+    return ids[:_MAX_NGRAMS]
+
+
+def sha256_of(path: Path) -> str:
+    """Return the hex SHA-256 of a file."""
+    digest = hashlib.sha256()
+    with path.open("rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+class SpanTagger:
+    """A trained BIO tagger for referring-expression spans.
+
+    Args:
+        network: a :class:`~lang2ltl2_grounding.core.srer.network.TaggerNetwork`.
+        vocabulary: lower-cased words; index 0 is padding and 1 unknown.
+        config: the network's constructor arguments and the n-gram bucket count.
+    """
+
+    def __init__(self, network: Any, vocabulary: Sequence[str], config: dict[str, Any]) -> None:
+        self.network = network
+        self.vocabulary = list(vocabulary)
+        self.word_ids = {word: index for index, word in enumerate(self.vocabulary)}
+        self.config = dict(config)
+        self.buckets = int(config["ngram_buckets"])
+
+    @classmethod
+    def create(cls, vocabulary: Sequence[str], **config: Any) -> SpanTagger:
+        """Return a new, untrained tagger over ``vocabulary`` (used by training)."""
+        from lang2ltl2_grounding.core.srer.network import TaggerNetwork
+
+        config = {"ngram_buckets": 8192, **config}
+        config["vocabulary_size"] = len(vocabulary)
+        config["shape_count"] = len(_SHAPES)
+        return cls(TaggerNetwork(**config), vocabulary, config)
+
+    @classmethod
+    def load(cls, path: Path = DEFAULT_MODEL_PATH) -> SpanTagger:
+        """Load a tagger, first checking the file against its ``.sha256`` companion.
+
+        Raises ModelFileError naming the file and what to do when it is missing, does not
+        match its checksum, or cannot be read.
+        """
+        path = Path(path)
+        checksum_path = path.with_name(path.name + ".sha256")
+        if not path.is_file():
+            raise ModelFileError(
+                f"the SRER model file {path} is missing; reinstall the package or retrain it "
+                "with 'python -m lang2ltl2_grounding.core.srer.train'"
+            )
+        if not checksum_path.is_file():
+            raise ModelFileError(
+                f"the checksum file {checksum_path} is missing; restore it next to {path.name}"
+            )
+        expected = checksum_path.read_text(encoding="utf-8").split()[0].strip().lower()
+        actual = sha256_of(path)
+        if actual != expected:
+            raise ModelFileError(
+                f"the SRER model file {path} does not match its checksum ({actual[:12]}... "
+                f"instead of {expected[:12]}...); it is corrupt or was replaced: restore it "
+                "or retrain it"
+            )
+        import torch
+
+        from lang2ltl2_grounding.core.srer.network import TaggerNetwork
+
+        try:
+            saved = torch.load(path, map_location="cpu", weights_only=True)
+            config = dict(saved["config"])
+            network = TaggerNetwork(**config)
+            network.load_state_dict(saved["state_dict"])
+        except (RuntimeError, KeyError, TypeError, ValueError, OSError) as error:
+            raise ModelFileError(
+                f"could not read the SRER model {path} ({error}); retrain it with "
+                "'python -m lang2ltl2_grounding.core.srer.train'"
+            ) from error
+        network.eval()
+        return cls(network, saved["vocabulary"], config)
+
+    def save(self, path: Path) -> str:
+        """Save the tagger and its ``.sha256`` companion; return the checksum."""
+        import torch
+
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        state = {key: value.detach().clone() for key, value in self.network.state_dict().items()}
+        torch.save({"config": self.config, "vocabulary": self.vocabulary, "state_dict": state}, path)
+        checksum = sha256_of(path)
+        path.with_name(path.name + ".sha256").write_text(f"{checksum}  {path.name}\n",
+                                                          encoding="utf-8")
+        return checksum
+
+    # -- features ----------------------------------------------------------------------------
+    def encode(self, sentences: Sequence[Sequence[str]]) -> tuple[Any, Any, Any, Any]:
+        """Return padded (words, shapes, ngrams, lengths) tensors for tokenized sentences."""
+        import torch
+
+        lengths = [max(1, len(tokens)) for tokens in sentences]
+        width = max(lengths) if lengths else 1
+        words = np.zeros((len(sentences), width), dtype=np.int64)
+        shapes = np.zeros((len(sentences), width), dtype=np.int64)
+        ngrams = np.zeros((len(sentences), width, _MAX_NGRAMS), dtype=np.int64)
+        for row, tokens in enumerate(sentences):
+            for column, token in enumerate(tokens):
+                words[row, column] = self.word_ids.get(token.lower(), _UNKNOWN)
+                shapes[row, column] = token_shape(token)
+                ids = _ngrams(token, self.buckets)
+                ngrams[row, column, : len(ids)] = ids
+            if not tokens:
+                shapes[row, 0] = 5
+        return (torch.from_numpy(words), torch.from_numpy(shapes), torch.from_numpy(ngrams),
+                torch.tensor(lengths, dtype=torch.int64))
+
+    # -- prediction --------------------------------------------------------------------------
+    def predict_spans(self, sentences: Sequence[Sequence[str]]) -> list[list[tuple[int, int]]]:
+        """Return, for each tokenized sentence, its RE spans as (start, end) token ranges."""
+        import torch
+
+        if not sentences:
+            return []
+        self.network.eval()
+        with torch.no_grad():
+            scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
+        return [decode_spans(scores[row, : len(tokens)]) for row, tokens in enumerate(sentences)]
+
+
+def decode_spans(log_probabilities: np.ndarray) -> list[tuple[int, int]]:
+    """Return the spans of the best well-formed BIO sequence (no I after O or at the start)."""
+    length = log_probabilities.shape[0]
+    if length == 0:
+        return []
+    outside, begin, inside = 0, 1, 2
+    allowed = np.ones((3, 3), dtype=bool)
+    allowed[outside, inside] = False
+    best = log_probabilities[0].copy()
+    best[inside] = -np.inf
+    back = np.zeros((length, 3), dtype=np.int64)
+    for position in range(1, length):
+        candidates = np.where(allowed, best[:, None], -np.inf)
+        back[position] = np.argmax(candidates, axis=0)
+        best = candidates.max(axis=0) + log_probabilities[position]
+    tags = [int(np.argmax(best))]
+    for position in range(length - 1, 0, -1):
+        tags.append(int(back[position, tags[-1]]))
+    tags.reverse()
+    spans: list[tuple[int, int]] = []
+    start = -1
+    for position, tag in enumerate(tags):
+        if tag in (begin, outside) and start >= 0:
+            spans.append((start, position))
+            start = -1
+        if tag == begin:
+            start = position
+    if start >= 0:
+        spans.append((start, length))
+    return spans

@@ -1,0 +1,168 @@
+"""Train the SRER span tagger on synthetic commands and report held-out accuracy.
+
+    python -m lang2ltl2_grounding.core.srer.train \
+        [--data-dir ../shared/datasets/lang2ltl] [--out lang2ltl2_grounding/models/srer]
+
+Writes ``tagger.pt`` + ``tagger.pt.sha256`` (the model), ``held_out.jsonl`` (the evaluation
+commands: held-out lifted utterances filled with held-out cities' names and object nouns) and
+``metrics.json`` (span accuracy on them). One CPU thread; a few minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import os
+import random
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from lang2ltl2_grounding.core.srer.synthetic import Example, SyntheticGenerator
+from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
+
+__all__ = ["evaluate", "main", "train"]
+
+
+def _default_data_dir() -> Path:
+    """Return ../shared/datasets/lang2ltl next to the repository (DESIGN.md's location)."""
+    root = os.environ.get("LANG2LTL2_ROOT")
+    base = Path(root) if root else Path(__file__).resolve().parents[6]
+    return (base / ".." / "shared" / "datasets" / "lang2ltl").resolve()
+
+
+def _tags(example: Example) -> list[int]:
+    """Return the BIO tag ids (O=0, B=1, I=2) of an example."""
+    tags = [0] * len(example.tokens)
+    for start, end in example.spans:
+        tags[start] = 1
+        for position in range(start + 1, end):
+            tags[position] = 2
+    return tags
+
+
+def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 256) -> dict:
+    """Return span accuracy on examples: sentence exact match, span precision/recall/F1."""
+    exact = true_positives = predicted_count = gold_count = 0
+    for offset in range(0, len(examples), batch_size):
+        batch = examples[offset: offset + batch_size]
+        predictions = tagger.predict_spans([list(e.tokens) for e in batch])
+        for example, predicted in zip(batch, predictions):
+            gold = set(map(tuple, example.spans))
+            found = set(predicted)
+            exact += gold == found
+            true_positives += len(gold & found)
+            predicted_count += len(found)
+            gold_count += len(gold)
+    precision = true_positives / max(1, predicted_count)
+    recall = true_positives / max(1, gold_count)
+    return {
+        "commands": len(examples),
+        "command_exact_match": exact / max(1, len(examples)),
+        "span_precision": precision,
+        "span_recall": recall,
+        "span_f1": 2 * precision * recall / max(1e-9, precision + recall),
+    }
+
+
+def train(
+    train_examples: Sequence[Example],
+    epochs: int = 6,
+    batch_size: int = 64,
+    learning_rate: float = 2e-3,
+    word_dropout: float = 0.1,
+    seed: int = 0,
+    log: bool = True,
+) -> SpanTagger:
+    """Return a tagger trained on ``train_examples``."""
+    import torch
+
+    torch.manual_seed(seed)
+    counts = collections.Counter(t.lower() for e in train_examples for t in e.tokens)
+    vocabulary = ["<pad>", "<unk>"] + sorted(w for w, n in counts.items() if n >= 2)
+    tagger = SpanTagger.create(vocabulary)
+    network = tagger.network
+    optimizer = torch.optim.Adam(network.parameters(), lr=learning_rate)
+    loss_function = torch.nn.CrossEntropyLoss(ignore_index=-1)
+    order = list(range(len(train_examples)))
+    generator = random.Random(seed)
+    steps = epochs * ((len(order) + batch_size - 1) // batch_size)
+    scheduler = torch.optim.lr_scheduler.OneCycleLR(optimizer, learning_rate, total_steps=steps)
+    for epoch in range(epochs):
+        network.train()
+        generator.shuffle(order)
+        # Batches of similar length waste less time on padding; their order stays random.
+        chunk = batch_size * 32
+        order = [i for c in range(0, len(order), chunk)
+                 for i in sorted(order[c: c + chunk], key=lambda i: len(train_examples[i].tokens))]
+        batches = [order[o: o + batch_size] for o in range(0, len(order), batch_size)]
+        generator.shuffle(batches)
+        started, total = time.perf_counter(), 0.0
+        for batch_indices in batches:
+            batch = [train_examples[i] for i in batch_indices]
+            words, shapes, ngrams, lengths = tagger.encode([list(e.tokens) for e in batch])
+            if word_dropout:
+                mask = (torch.rand(words.shape) < word_dropout) & (words > 1)
+                words = words.masked_fill(mask, 1)
+            targets = torch.full(words.shape, -1, dtype=torch.int64)
+            for row, example in enumerate(batch):
+                targets[row, : len(example.tokens)] = torch.tensor(_tags(example))
+            scores = network(words, shapes, ngrams, lengths)
+            loss = loss_function(scores.reshape(-1, scores.shape[-1]), targets.reshape(-1))
+            optimizer.zero_grad()
+            loss.backward()
+            torch.nn.utils.clip_grad_norm_(network.parameters(), 5.0)
+            optimizer.step()
+            scheduler.step()
+            total += float(loss.detach()) * len(batch)
+        if log:
+            print(f"epoch {epoch + 1}/{epochs}: loss {total / len(order):.4f} "
+                  f"({time.perf_counter() - started:.0f} s)", flush=True)
+    network.eval()
+    return tagger
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: generate data, train, evaluate on the held-out part, save."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--data-dir", type=Path, default=_default_data_dir())
+    parser.add_argument("--out", type=Path, default=DEFAULT_MODEL_PATH.parent)
+    parser.add_argument("--train-commands", type=int, default=40000)
+    parser.add_argument("--held-out-commands", type=int, default=1500)
+    parser.add_argument("--epochs", type=int, default=6)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0)
+    arguments = parser.parse_args(argv)
+
+    import torch
+
+    torch.set_num_threads(arguments.threads)
+    started = time.perf_counter()
+    train_generator = SyntheticGenerator.from_data(arguments.data_dir, "train", arguments.seed)
+    held_generator = SyntheticGenerator.from_data(arguments.data_dir, "held_out",
+                                                  arguments.seed + 1)
+    train_examples = train_generator.examples(arguments.train_commands)
+    held_examples = held_generator.examples(arguments.held_out_commands)
+    print(f"{len(train_generator.utterances)} train / {len(held_generator.utterances)} held-out "
+          f"utterances, {len(train_generator.names)} train / {len(held_generator.names)} "
+          f"held-out names", flush=True)
+    tagger = train(train_examples, epochs=arguments.epochs, seed=arguments.seed)
+    metrics = evaluate(tagger, held_examples)
+    metrics["train_commands"] = len(train_examples)
+    metrics["epochs"] = arguments.epochs
+    metrics["train_seconds"] = round(time.perf_counter() - started, 1)
+    out = arguments.out
+    out.mkdir(parents=True, exist_ok=True)
+    checksum = tagger.save(out / "tagger.pt")
+    with (out / "held_out.jsonl").open("w", encoding="utf-8") as handle:
+        for example in held_examples:
+            handle.write(example.to_json() + "\n")
+    metrics["sha256"] = checksum
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
+    print(json.dumps(metrics, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,225 @@
+"""SRER + lifting (core/srer): the committed span tagger, the relation parser, lifting, errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lang2ltl2_grounding.core.errors import (
+    InvalidCommandError,
+    ModelFileError,
+    RemoteBackendError,
+    UnsupportedCommandError,
+)
+from lang2ltl2_grounding.core.srer import (
+    EmbeddedSpatialReferenceRecognizer,
+    RemoteSpatialReferenceRecognizer,
+    lift,
+    make_recognizer,
+    parse_expression,
+)
+from lang2ltl2_grounding.core.srer.synthetic import Example
+from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
+from lang2ltl2_grounding.core.types import SpatialPredicate
+
+#: Floor on whole-command exact span match over the committed held-out commands (held-out
+#: utterances x held-out cities' names and object nouns); metrics.json has the measured value.
+HELD_OUT_EXACT_MATCH_FLOOR = 0.90
+HELD_OUT_SPAN_F1_FLOOR = 0.95
+
+
+@pytest.fixture(scope="module")
+def recognizer() -> EmbeddedSpatialReferenceRecognizer:
+    return EmbeddedSpatialReferenceRecognizer()
+
+
+def _pairs(lifted) -> list[tuple]:  # noqa: ANN001
+    return [(p.symbol, p.expression, p.relation, p.figure, p.grounds) for p in lifted.predicates]
+
+
+def test_headline_command(recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    command = "go to Panera Bread and then the supermarket, and always avoid Happy Lamb Hot Pot"
+    lifted = recognizer.recognize(command)
+    assert lifted.command == command
+    assert lifted.lifted_command == "go to a and then b, and always avoid c"
+    assert lifted.predicates == (
+        SpatialPredicate("a", "Panera Bread", "", "Panera Bread", ()),
+        SpatialPredicate("b", "the supermarket", "", "the supermarket", ()),
+        SpatialPredicate("c", "Happy Lamb Hot Pot", "", "Happy Lamb Hot Pot", ()),
+    )
+
+
+@pytest.mark.parametrize(
+    ("command", "lifted_command", "predicates"),
+    [
+        ("visit the red car to the right of the bakery", "visit a",
+         [("a", "the red car to the right of the bakery", "right of", "red car", ("bakery",))]),
+        ("go to the bench between the cafe and the bank", "go to a",
+         [("a", "the bench between the cafe and the bank", "between", "bench",
+           ("cafe", "bank"))]),
+        ("go to the bank at most twice", "go to a at most twice",
+         [("a", "the bank", "", "the bank", ())]),
+        ("visit the bank, then Seybolt Park, and never go to the bank before Seybolt Park",
+         "visit a, then b, and never go to a before b",
+         [("a", "the bank", "", "the bank", ()), ("b", "Seybolt Park", "", "Seybolt Park", ())]),
+        ("go to the tree on the left side of the church and avoid the blue car near the bank",
+         "go to a and avoid b",
+         [("a", "the tree on the left side of the church", "left of", "tree", ("church",)),
+          ("b", "the blue car near the bank", "near", "blue car", ("bank",))]),
+    ],
+)
+def test_commands(recognizer: EmbeddedSpatialReferenceRecognizer, command: str,
+                  lifted_command: str, predicates: list[tuple]) -> None:
+    lifted = recognizer.recognize(command)
+    assert lifted.lifted_command == lifted_command
+    assert _pairs(lifted) == predicates
+
+
+def test_lower_case_names(recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    lifted = recognizer.recognize("go to panera bread and then the supermarket")
+    assert lifted.lifted_command == "go to a and then b"
+    assert [p.expression for p in lifted.predicates] == ["panera bread", "the supermarket"]
+
+
+def test_held_out_accuracy(recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    """Span accuracy of the whole recognizer on commands it never saw (see synthetic.py)."""
+    path = DEFAULT_MODEL_PATH.with_name("held_out.jsonl")
+    examples = [Example.from_json(line) for line in path.read_text().splitlines()]
+    assert len(examples) >= 1000
+    exact = true_positive = predicted = gold = 0
+    for example in examples:
+        command = " ".join(example.tokens)
+        expected = [" ".join(example.tokens[s:e]) for s, e in example.spans]
+        found = [command[s:e] for s, e in recognizer.find_expressions(command)]
+        exact += found == expected
+        true_positive += len(set(found) & set(expected))
+        predicted += len(set(found))
+        gold += len(set(expected))
+    exact_match = exact / len(examples)
+    precision, recall = true_positive / max(1, predicted), true_positive / max(1, gold)
+    f1 = 2 * precision * recall / (precision + recall)
+    print(f"held-out: {len(examples)} commands, exact match {exact_match:.3f}, span F1 {f1:.3f}")
+    assert exact_match >= HELD_OUT_EXACT_MATCH_FLOOR
+    assert f1 >= HELD_OUT_SPAN_F1_FLOOR
+
+
+def test_held_out_metrics_file_matches_the_model() -> None:
+    metrics = json.loads(DEFAULT_MODEL_PATH.with_name("metrics.json").read_text())
+    checksum = DEFAULT_MODEL_PATH.with_name("tagger.pt.sha256").read_text().split()[0]
+    assert metrics["sha256"] == checksum
+    assert DEFAULT_MODEL_PATH.stat().st_size < 10 * 1024 * 1024
+
+
+@pytest.mark.parametrize(
+    ("command", "error", "words"),
+    [
+        ("", InvalidCommandError, "the command is empty"),
+        ("   \n ", InvalidCommandError, "the command is empty"),
+        ("go to the bank " * 200, InvalidCommandError, "limit of 2000"),
+    ],
+)
+def test_invalid_commands(recognizer: EmbeddedSpatialReferenceRecognizer, command: str,
+                          error: type, words: str) -> None:
+    with pytest.raises(error, match=words):
+        recognizer.recognize(command)
+
+
+def test_more_than_five_expressions_is_unsupported(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    command = ("visit the bank, the park, the church, the cafe, the school and the library")
+    with pytest.raises(UnsupportedCommandError, match="symbol set has 5"):
+        recognizer.recognize(command)
+
+
+def test_no_expression_is_unsupported() -> None:
+    with pytest.raises(UnsupportedCommandError, match="found no landmark"):
+        lift("keep going", [])
+
+
+def test_relation_without_figure_is_unsupported() -> None:
+    command = "go to the left of the bank"
+    with pytest.raises(UnsupportedCommandError, match="not what to find"):
+        lift(command, [(6, len(command))])
+
+
+@pytest.mark.parametrize(
+    ("expression", "relation", "figure", "grounds"),
+    [
+        ("the red car to the right of the bakery", "right of", "red car", ("bakery",)),
+        ("the cafe across from the bank", "opposite to", "cafe", ("bank",)),
+        ("the bench beside the fountain", "next to", "bench", ("fountain",)),
+        ("the tree on the right-hand side of Seybolt Park", "right of", "tree",
+         ("Seybolt Park",)),
+        ("the car north-east of the church", "northeast of", "car", ("church",)),
+        ("the shop to the south west of the park", "southwest of", "shop", ("park",)),
+        ("the bench in between the cafe and the bank", "between", "bench", ("cafe", "bank")),
+        ("the van in front of Jiaho supermarket", "in front of", "van",
+         ("Jiaho supermarket",)),
+        ("the dog behind the car", "behind", "dog", ("car",)),
+        ("Near East Bakery", "", "Near East Bakery", ()),
+        ("the supermarket", "", "the supermarket", ()),
+    ],
+)
+def test_relation_parser(expression: str, relation: str, figure: str,
+                         grounds: tuple[str, ...]) -> None:
+    parsed = parse_expression(expression)
+    assert (parsed.relation, parsed.figure, parsed.grounds) == (relation, figure, grounds)
+
+
+def test_corrupt_model_is_refused(tmp_path: Path) -> None:
+    model = tmp_path / "tagger.pt"
+    model.write_bytes(DEFAULT_MODEL_PATH.read_bytes()[:-10] + b"0123456789")
+    (tmp_path / "tagger.pt.sha256").write_text(
+        DEFAULT_MODEL_PATH.with_name("tagger.pt.sha256").read_text())
+    with pytest.raises(ModelFileError, match="does not match its checksum"):
+        SpanTagger.load(model)
+    with pytest.raises(ModelFileError, match="missing"):
+        SpanTagger.load(tmp_path / "absent.pt")
+
+
+class _FakeClient:
+    def __init__(self, answer: str) -> None:
+        self.answer = answer
+        self.messages: list = []
+
+    def chat(self, messages, **parameters):  # noqa: ANN001, ANN003, ANN201
+        self.messages = messages
+        return self.answer
+
+
+def test_remote_backend_locates_expressions() -> None:
+    client = _FakeClient('```json\n{"expressions": ["Panera Bread", "the red car near the bank"]}'
+                         "\n```")
+    recognizer = make_recognizer("remote", client=client)
+    assert isinstance(recognizer, RemoteSpatialReferenceRecognizer)
+    lifted = recognizer.recognize("go to panera bread, then the red car near the bank")
+    assert lifted.lifted_command == "go to a, then b"
+    assert lifted.predicates[1].relation == "near"
+    assert client.messages[-1]["content"] == "go to panera bread, then the red car near the bank"
+    with pytest.raises(RemoteBackendError, match="not in the command"):
+        make_recognizer("remote", client=_FakeClient('{"expressions": ["the moon"]}')).recognize(
+            "go to the bank")
+    with pytest.raises(RemoteBackendError, match="not the JSON"):
+        make_recognizer("remote", client=_FakeClient("sure!")).recognize("go to the bank")
+
+
+def test_unknown_backend() -> None:
+    with pytest.raises(ValueError, match="'embedded' or 'remote'"):
+        make_recognizer("magic")
+
+
+@pytest.mark.parametrize(
+    "module",
+    ["lang2ltl2_grounding.core.srer", "lang2ltl2_grounding.core.reg",
+     "lang2ltl2_grounding.core.spg", "lang2ltl2_grounding.core.relations",
+     "lang2ltl2_grounding.core.embeddings"],
+)
+def test_cores_do_not_import_rclpy(module: str) -> None:
+    code = (f"import sys, {module}; "
+            "bad = [m for m in sys.modules if m == 'rclpy' or m.endswith('_msgs')]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)

@@ -1,0 +1,76 @@
+"""Record the regression bag: commands on /nl_command and the outputs the graph produced.
+
+Starts the graph, starts our `ros2 bag record` (rosbag2 MCAP) on /nl_command, /grounded_ltl
+and /plan, publishes each command of --commands (one a line) and waits for its /plan answer,
+then stops the recorder and the graph. The bag goes to bags/<name>/ (metadata.yaml + .mcap).
+
+Usage (after `source env.sh`): python tools/record_regression_bag.py [--name grounding_regression]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "test"))
+
+from graph_fixture import TopicRecorder, start_graph, stop_graph  # noqa: E402
+
+DEFAULT_COMMANDS = ROOT / "bags" / "regression_commands.txt"
+TOPICS = ["/nl_command", "/grounded_ltl", "/plan"]
+
+
+def main() -> int:
+    """Record the bag."""
+    from lang2ltl2_msgs.msg import GroundedLTL, Plan
+    from std_msgs.msg import String
+
+    from lang2ltl2_grounding.qos import COMMAND_QOS
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--name", default="grounding_regression")
+    parser.add_argument("--commands", type=Path, default=DEFAULT_COMMANDS)
+    args = parser.parse_args()
+    commands = [line.strip() for line in args.commands.read_text().splitlines()
+                if line.strip() and not line.startswith("#")]
+    out = ROOT / "bags" / args.name
+    if out.exists():
+        shutil.rmtree(out)
+    graph = start_graph(Path(tempfile.mkdtemp(prefix="record_logs_")))
+    recorder_process = subprocess.Popen(["ros2", "bag", "record", "-o", str(out), *TOPICS])
+    listener = TopicRecorder({"/grounded_ltl": GroundedLTL, "/plan": Plan})
+    try:
+        publisher = listener.node.create_publisher(String, "/nl_command", COMMAND_QOS)
+        deadline = time.monotonic() + 60
+        # Handshake: the grounding node and the bag recorder both subscribe to /nl_command.
+        while listener.node.count_subscribers("/nl_command") < 2:
+            if time.monotonic() > deadline:
+                raise SystemExit("record: the recorder never subscribed to /nl_command")
+            time.sleep(0.1)
+        while listener.node.count_publishers("/plan") < 1 or \
+                listener.node.count_subscribers("/plan") < 2:
+            time.sleep(0.1)
+        time.sleep(1.0)  # let the recorder's subscriptions match every publisher
+        for command in commands:
+            publisher.publish(String(data=command))
+            plan = listener.wait_for("/plan", lambda m, c=command: m.command == c, 120)
+            print(f"recorded {command!r}: feasible={plan.feasible} {plan.reason}")
+        time.sleep(1.0)
+    finally:
+        recorder_process.send_signal(signal.SIGINT)
+        recorder_process.wait(timeout=30)
+        listener.close()
+        stop_graph(graph)
+    print(f"bag written to {out}")
+    return recorder_process.returncode
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
