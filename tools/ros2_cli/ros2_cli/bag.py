@@ -83,6 +83,11 @@ def add_arguments(subparsers: Any) -> None:
                            'a subscriber (bounded by --wait-timeout)')
     play.add_argument('--wait-timeout', type=float, default=DEFAULT_SUBSCRIBER_WAIT_SECONDS,
                       help='Our extension: bound for --wait-for-subscribers, in seconds')
+    play.add_argument('--discovery-wait', type=float, default=ros_session.DEFAULT_SPIN_TIME,
+                      help='Our extension: before playing, wait up to this many seconds for '
+                           'every replayed topic to have a subscriber, then play anyway '
+                           f'(default {ros_session.DEFAULT_SPIN_TIME:g}; 0 disables). Without '
+                           "it the first messages go out before discovery and are lost")
     play.add_argument('--disable-keyboard-controls', action='store_true',
                       help='Accepted for compatibility (there are no keyboard controls)')
     play.set_defaults(handler=play_main)
@@ -187,6 +192,7 @@ class _Recorder:
         self.message_count = 0
         self.topic_counts: dict[str, int] = {}
         self.callbacks: dict[str, tuple[Any, Any]] = {}
+        self.types: dict[str, str] = {}
         self.qos: dict[str, Any] = {}
 
     def wanted(self, topic: str) -> bool:
@@ -224,17 +230,14 @@ class _Recorder:
             return
         qos = ros_session.adapted_subscription_qos(self.node, topic, None, None,
                                                    depth=SUBSCRIPTION_DEPTH)
-        offered = [_bag_qos(info.qos_profile)
-                   for info in self.node.get_publishers_info_by_topic(topic)]
-        connection = self.writer.add_connection(topic, type_name, typestore=self.typestore,
-                                                offered_qos_profiles=offered)
-        self.connections[topic] = connection
+        self.types[topic] = type_name
         self.topic_counts[topic] = 0
 
         def on_message(data: bytes) -> None:
             if self.limit_reached():
                 return
-            self.writer.write(connection, time.time_ns(), data)
+            received = time.time_ns()
+            self.writer.write(self.connection_for(topic), received, data)
             self.message_count += 1
             self.topic_counts[topic] += 1
 
@@ -243,6 +246,28 @@ class _Recorder:
         self.subscriptions[topic] = self.node.create_subscription(
             message_class, topic, on_message, qos, raw=True)
         _log('rosbag2_recorder', f"Subscribed to topic '{topic}'")
+
+    def connection_for(self, topic: str) -> Any:
+        """Return the bag connection of ``topic``, added at its first message.
+
+        Added late so that the offered QoS stored with it (which play uses, e.g. to replay a
+        latched topic as latched) comes from the publishers that actually sent.
+        """
+        connection = self.connections.get(topic)
+        if connection is None:
+            offered = [_bag_qos(info.qos_profile)
+                       for info in self.node.get_publishers_info_by_topic(topic)]
+            connection = self.writer.add_connection(topic, self.types[topic],
+                                                    typestore=self.typestore,
+                                                    offered_qos_profiles=offered)
+            self.connections[topic] = connection
+        return connection
+
+    def finish(self) -> None:
+        """Stop subscribing; topics that stayed silent still appear in the bag, with count 0."""
+        for topic, subscription in self.subscriptions.items():
+            self.node.destroy_subscription(subscription)
+            self.connection_for(topic)
 
     def readapt(self) -> None:
         """Re-create silent subscriptions whose publishers, found later, need another QoS.
@@ -327,8 +352,7 @@ def record_main(args: argparse.Namespace) -> int:
             if stop:
                 _log('rosbag2_recorder', f'{stop.signal_name} received; stopping')
         finally:
-            for subscription in recorder.subscriptions.values():
-                node.destroy_subscription(subscription)
+            recorder.finish()
             writer.close()
             _set_ros_distro(output)
             missing = sorted(requested - set(recorder.subscriptions))
@@ -463,6 +487,11 @@ def play_main(args: argparse.Namespace) -> int:
                                if each.get_subscription_count() == 0]
                     raise CliError(f"no subscriber on {', '.join(waiting)} within "
                                    f'{args.wait_timeout:g} s (--wait-for-subscribers)')
+            elif args.discovery_wait > 0:
+                ros_session.spin_for(
+                    node, args.discovery_wait,
+                    until=lambda: all(each.get_subscription_count() > 0
+                                      for each in publishers.values()))
             if args.delay > 0:
                 ros_session.spin_for(node, args.delay)
             bag_start = reader.start_time + int(args.start_offset * 1e9)

@@ -22,8 +22,10 @@ from ros2_cli.interfaces import get_message_class, type_name_of
 __all__ = [
     'fill_message',
     'message_to_ordered_dict',
+    'dump_yaml',
     'message_to_yaml',
     'parse_yaml_values',
+    'plain_value',
     'yaml_to_message',
 ]
 
@@ -225,7 +227,9 @@ def yaml_to_message(message_class: Any, text: str | dict[str, Any] | None) -> An
     return _build_message(message_class, values, '')
 
 
-def _plain_value(value: Any, truncate_length: int | None, no_arr: bool, no_str: bool) -> Any:
+def plain_value(value: Any, truncate_length: int | None = None, no_arr: bool = False,
+                no_str: bool = False) -> Any:
+    """Return a field value as plain YAML-able data (messages as dicts, arrays as lists)."""
     if hasattr(value, 'get_fields_and_field_types'):
         return message_to_ordered_dict(value, truncate_length, no_arr, no_str)
     if isinstance(value, (bytes, bytearray)):
@@ -246,7 +250,7 @@ def _plain_value(value: Any, truncate_length: int | None, no_arr: bool, no_str: 
         truncated = truncate_length is not None and len(items) > truncate_length
         if truncated:
             items = items[:truncate_length]
-        plain = [_plain_value(item, truncate_length, no_arr, no_str) for item in items]
+        plain = [plain_value(item, truncate_length, no_arr, no_str) for item in items]
         if truncated:
             plain.append('...')
         return plain
@@ -265,7 +269,7 @@ def message_to_ordered_dict(message: Any, truncate_length: int | None = None,
                             no_arr: bool = False, no_str: bool = False) -> dict[str, Any]:
     """Return the fields of ``message`` as a plain nested ``dict`` (field order kept)."""
     return {
-        name: _plain_value(getattr(message, name), truncate_length, no_arr, no_str)
+        name: plain_value(getattr(message, name), truncate_length, no_arr, no_str)
         for name in type(message).get_fields_and_field_types()
     }
 

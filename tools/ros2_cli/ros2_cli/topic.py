@@ -10,7 +10,7 @@ from typing import Any
 from ros2_cli import ros_session
 from ros2_cli.errors import CliError
 from ros2_cli.interfaces import get_message_class
-from ros2_cli.message_yaml import dump_yaml, message_to_yaml, yaml_to_message
+from ros2_cli.message_yaml import dump_yaml, message_to_yaml, plain_value, yaml_to_message
 
 #: ros2cli's default: echo truncates strings and arrays longer than this unless --full-length.
 DEFAULT_TRUNCATE_LENGTH = 128
@@ -184,6 +184,8 @@ def _wait_for_subscriptions(node: Any, publisher: Any, count: int, max_wait: flo
     matched = ros_session.spin_for(node, max_wait,
                                    until=lambda: publisher.get_subscription_count() >= count)
     if not matched:
+        if ros_session.stopped(node):
+            raise KeyboardInterrupt
         raise CliError(
             f"no subscriber matched '{topic}' within {max_wait:g} s "
             f'({publisher.get_subscription_count()} of {count} needed); is the node that '
@@ -252,11 +254,9 @@ def _select_field(message: Any, field: str) -> Any:
 def format_value(value: Any, truncate_length: int | None, no_arr: bool, no_str: bool,
                  flow_style: bool) -> str:
     """Text for one echoed value (a message as YAML, a scalar as itself), newline-terminated."""
-    from ros2_cli.message_yaml import _plain_value
-
     if hasattr(type(value), 'get_fields_and_field_types'):
         return message_to_yaml(value, truncate_length, no_arr, no_str, flow_style)
-    plain = _plain_value(value, truncate_length, no_arr, no_str)
+    plain = plain_value(value, truncate_length, no_arr, no_str)
     if isinstance(plain, (list, dict)):
         return dump_yaml(plain, flow_style)
     return f'{plain}\n'
@@ -271,6 +271,8 @@ def _resolve_echo_type(node: Any, topic: str, given: str | None, spin_time: floa
     found = ros_session.spin_for(node, spin_time,
                                  until=lambda: bool(ros_session.topic_types(node, topic)))
     if not found:
+        if ros_session.stopped(node):
+            raise KeyboardInterrupt
         raise CliError(f"could not determine the type of '{topic}': it is not in the graph "
                        f'after {spin_time:g} s; give the type (ros2 topic echo {topic} '
                        'pkg/msg/Type) or check the publisher and ROS_DOMAIN_ID')

@@ -6,8 +6,8 @@ import re
 import time
 
 import yaml
-from ros2_cli_harness import RosHarness, run_ros2, start_ros2
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros2_cli_harness import RosHarness, run_ros2, start_ros2
 
 
 def test_service_call_prints_request_and_response(ros: RosHarness) -> None:

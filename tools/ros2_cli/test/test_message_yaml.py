@@ -5,11 +5,9 @@ from __future__ import annotations
 import array
 
 import pytest
+import ros2_cli_harness  # noqa: F401  (puts the ros2_cli package on sys.path)
 import yaml
 from rclpy.serialization import deserialize_message, serialize_message
-
-import ros2_cli_harness  # noqa: F401  (puts the ros2_cli package on sys.path)
-
 from ros2_cli.errors import MessageYamlError, UnknownTypeError
 from ros2_cli.interfaces import get_message_class, get_service_class, split_type_name
 from ros2_cli.message_yaml import message_to_ordered_dict, message_to_yaml, yaml_to_message

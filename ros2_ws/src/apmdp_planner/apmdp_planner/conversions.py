@@ -32,7 +32,8 @@ def plan_to_msg(result: PlanResult, command: str = "", ltl: str = "",
     message.is_lasso = bool(result.cycle)
     message.labels = [
         WaypointLabels(waypoint_id=waypoint, propositions=list(props))
-        for waypoint, props in zip(list(result.waypoints) + list(result.cycle), result.labels, strict=False)
+        for waypoint, props in zip(list(result.waypoints) + list(result.cycle), result.labels,
+                                   strict=False)
     ]
     message.cost = float(result.cost)
     return message

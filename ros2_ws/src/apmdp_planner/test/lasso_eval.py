@@ -9,7 +9,7 @@ none of the planner's product code) is involved.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import lru_cache
+from functools import cache
 
 
 def holds(tree: tuple, prefix: Sequence[frozenset[str]], cycle: Sequence[frozenset[str]]) -> bool:
@@ -30,7 +30,7 @@ def holds(tree: tuple, prefix: Sequence[frozenset[str]], cycle: Sequence[frozens
             current = successor(current)
         return seen
 
-    @lru_cache(maxsize=None)
+    @cache
     def value(node: tuple, position: int) -> bool:
         kind = node[0]
         if kind == "tt":

@@ -9,13 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
-from lasso_eval import holds
-
 from apmdp_planner.core import ltl
 from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.monitor import OWED, SATISFIED, VIOLATED, TaskMonitor
 from apmdp_planner.core.planner import WaypointGraph, plan_task, shortest_path
 from apmdp_planner.core.street_grid import street_grid
+from lasso_eval import holds
 
 ROOT = Path(__file__).resolve().parents[4]
 TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
@@ -37,7 +36,8 @@ def ground(lifted: str, landmark_ids: list[str]) -> str:
 def replay(formula: str, graph: WaypointGraph, waypoints, cycle) -> bool:
     prefix = [graph.labels[w] for w in waypoints]
     loop = [graph.labels[w] for w in cycle] or [graph.labels[waypoints[-1]]]
-    return holds(ltl.syntax_tree(formula), prefix, loop) and ltl.accepts_lasso(formula, prefix, loop)
+    independent = holds(ltl.syntax_tree(formula), prefix, loop)
+    return independent and ltl.accepts_lasso(formula, prefix, loop)
 
 
 def check_plan(formula: str, graph: WaypointGraph, start: str) -> None:

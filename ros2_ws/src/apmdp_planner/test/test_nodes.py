@@ -10,7 +10,8 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy")
 
-from conftest import TEST_DOMAIN_ID  # noqa: E402
+from apmdp_planner.nodes.planner_node import MAP_QOS, PLAN_QOS, PlannerNode  # noqa: E402
+from apmdp_planner.nodes.sim_base_node import SimBaseNode  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from lang2ltl2_msgs.action import NavigateTo  # noqa: E402
 from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap, TaskStatus  # noqa: E402
@@ -20,11 +21,11 @@ from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from semantic_map.conversions import map_to_msg  # noqa: E402
-from semantic_map.core.model import Edge, Landmark, SemanticMap as MapModel, Waypoint  # noqa: E402
+from semantic_map.core.model import Edge, Landmark, Waypoint  # noqa: E402
+from semantic_map.core.model import SemanticMap as MapModel  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
-from apmdp_planner.nodes.planner_node import MAP_QOS, PLAN_QOS, PlannerNode  # noqa: E402
-from apmdp_planner.nodes.sim_base_node import SimBaseNode  # noqa: E402
+from conftest import TEST_DOMAIN_ID  # noqa: E402
 
 TIMEOUT_S = 15.0
 
@@ -37,7 +38,8 @@ def grid_map() -> MapModel:
     edges += [Edge(f"i_{r}_{c}", f"i_{r + 1}_{c}", 10.0) for r in range(2) for c in range(5)]
     def landmark(identifier: str, waypoint: str) -> Landmark:
         w = waypoints[waypoint]
-        return Landmark(identifier, identifier.title(), {"amenity": identifier}, w.x, w.y, waypoint)
+        return Landmark(identifier, identifier.title(), {"amenity": identifier}, w.x, w.y,
+                        waypoint)
     landmarks = {lm.id: lm for lm in (landmark("cafe", "i_0_4"), landmark("bank", "i_2_4"),
                                       landmark("museum", "i_2_0"))}
     return MapModel("test_grid", waypoints, edges, landmarks)
@@ -88,7 +90,7 @@ def graph_nodes():
     rclpy.init(context=context, domain_id=TEST_DOMAIN_ID)
     planner = PlannerNode(context=context)
     base = SimBaseNode(context=context, parameter_overrides=[
-        Parameter("speed_mps", value=100.0), Parameter("start_waypoint", value="i_0_0"),
+        Parameter("speed_mps", value=50.0), Parameter("start_waypoint", value="i_0_0"),
         Parameter("publish_rate_hz", value=50.0)])
     probe = Probe(context=context)
     executor = MultiThreadedExecutor(num_threads=6, context=context)
@@ -104,11 +106,11 @@ def graph_nodes():
     try:
         yield planner, base, probe
     finally:
-        executor.shutdown()
+        executor.shutdown(timeout_sec=5)
+        spinner.join(timeout=5)
         for node in (planner, base, probe):
             node.destroy_node()
         rclpy.shutdown(context=context)
-        spinner.join(timeout=5)
 
 
 def grounded(ltl: str, success: bool = True, error: str = "") -> GroundedLTL:
@@ -176,7 +178,7 @@ def test_blocking_an_edge_mid_run_triggers_a_replan(graph_nodes):
     assert probe.status_where(lambda s: "replanned" in s.message) is not None
 
 
-def test_lasso_runs_until_stopped_and_a_new_plan_preempts(graph_nodes):
+def test_lasso_runs_until_stopped_then_a_new_plan_runs(graph_nodes):
     _, base, probe = graph_nodes
     probe.grounded_publisher.publish(grounded("G F cafe & G F museum"))
     assert wait_for(lambda: probe.plans)
@@ -189,6 +191,13 @@ def test_lasso_runs_until_stopped_and_a_new_plan_preempts(graph_nodes):
     assert wait_for(lambda: not base._route)
     assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.IDLE
                                                and "stopped" in s.message))
+    assert probe.status_where(lambda s: s.state == TaskStatus.DONE) is None
+    # A new plan after the stop runs from where the base is.
+    here = base._at
+    probe.grounded_publisher.publish(grounded("F bank"))
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.DONE))
+    done = probe.status_where(lambda s: s.state == TaskStatus.DONE)
+    assert done.visited[0] == here and done.current_waypoint == "i_2_4"
 
 
 def test_navigate_to_action(graph_nodes):
@@ -204,3 +213,40 @@ def test_navigate_to_action(graph_nodes):
     result = result_future.result().result
     assert result.success, result.message
     assert feedback and feedback[-1] == "i_2_4"
+
+
+def test_a_new_plan_preempts_the_running_one(graph_nodes):
+    _, base, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("G F cafe & G F museum"))
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.RUNNING))
+    probe.grounded_publisher.publish(grounded("F bank"))
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.DONE))
+    done = probe.status_where(lambda s: s.state == TaskStatus.DONE)
+    assert done.current_waypoint == "i_2_4" and done.progress == "satisfied"
+    assert done.ltl == "F bank"
+
+
+def test_every_pattern_over_the_bundled_map_gets_a_plan_or_a_refusal(graph_nodes):
+    from apmdp_planner.core.planner import WaypointGraph
+    from semantic_map.core.storage import load_map
+    from test_core import BOSTON, PATTERNS, ground, replay
+
+    if not BOSTON.exists():
+        pytest.skip("bundled boston map not built")
+    planner, _, probe = graph_nodes
+    semantic_map = load_map(BOSTON, check_images=False)
+    probe.map_publisher.publish(map_to_msg(semantic_map, include_images=False))
+    assert wait_for(lambda: planner._graph is not None and len(planner._graph.ids) ==
+                    len(semantic_map.waypoints))
+    graph = WaypointGraph.from_semantic_map(semantic_map)
+    landmark_ids = sorted(semantic_map.landmarks)[-5:]
+    formulas = [ground(lifted, landmark_ids) for _, _, lifted in PATTERNS]
+    for count, formula in enumerate(formulas, start=1):  # one at a time: depth-10 queues
+        probe.grounded_publisher.publish(grounded(formula))
+        assert wait_for(lambda count=count: len(probe.plans) == count), formula
+    for formula, plan in zip(formulas, probe.plans, strict=True):
+        assert plan.ltl == formula
+        if plan.feasible:
+            assert replay(formula, graph, list(plan.waypoints), list(plan.cycle)), formula
+        else:
+            assert plan.reason, formula

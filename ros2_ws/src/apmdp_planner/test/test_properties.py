@@ -6,16 +6,16 @@ from __future__ import annotations
 import csv
 import itertools
 import math
+import os
 import re
 from pathlib import Path
 
 import pytest
+from apmdp_planner.core import ltl
+from apmdp_planner.core.planner import WaypointGraph, automaton_tables, plan_task
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lasso_eval import holds
-
-from apmdp_planner.core import ltl
-from apmdp_planner.core.planner import WaypointGraph, automaton_tables, plan_task
 
 TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
 if not TEMPLATES.exists():
@@ -25,6 +25,8 @@ SYMBOLS = "abcdh"
 
 # Finite walks up to MAX_FINITE edges; lassos: prefix up to MAX_PREFIX, cycle up to MAX_CYCLE.
 MAX_FINITE, MAX_PREFIX, MAX_CYCLE = 6, 3, 4
+#: Hypothesis examples of the main property (APMDP_EXAMPLES=1500 for a long run).
+EXAMPLES = int(os.environ.get("APMDP_EXAMPLES", "60"))
 
 
 def _template_formulas(max_props: int) -> list[str]:
@@ -112,7 +114,7 @@ def _check_walk(graph: WaypointGraph, start: str, waypoints, cycle) -> float:
     return sum(graph.edge_length(a, b) for a, b in zip(walk, walk[1:], strict=False))
 
 
-@settings(max_examples=int(__import__("os").environ.get("APMDP_EXAMPLES", 60)), deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(case=_graphs(), formula=_formulas())
 def test_plans_are_accepted_optimal_and_refusals_are_true(case, formula):
     graph, start = case
@@ -163,7 +165,8 @@ def test_evaluator_agrees_with_spot_on_fixed_words():
     empty = frozenset()
     cases = [("F cafe", [empty], [a], True), ("G !cafe", [a], [empty], False),
              ("cafe U bank", [a, a], [b], True), ("cafe U bank", [a, empty], [b], False),
-             ("G(cafe -> X bank)", [a, b], [empty], True), ("G F cafe & G F bank", [], [a, b], True),
+             ("G(cafe -> X bank)", [a, b], [empty], True),
+             ("G F cafe & G F bank", [], [a, b], True),
              ("G F cafe & G F bank", [a], [b], False), ("cafe R bank", [b], [b], True)]
     for formula, prefix, cycle, expected in cases:
         assert holds(ltl.syntax_tree(formula), prefix, cycle) is expected, formula

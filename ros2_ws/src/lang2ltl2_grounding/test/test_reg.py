@@ -12,8 +12,6 @@ import urllib.error
 
 import numpy as np
 import pytest
-from semantic_map.core.model import Caption, Landmark
-
 from lang2ltl2_grounding.core.embeddings import (
     RemoteEmbedder,
     SentenceTransformerEmbedder,
@@ -22,6 +20,7 @@ from lang2ltl2_grounding.core.embeddings import (
 from lang2ltl2_grounding.core.errors import NoLandmarkMatchError, RemoteBackendError
 from lang2ltl2_grounding.core.reg import LandmarkRanker, landmark_description
 from lang2ltl2_grounding.core.remote_http import OpenAICompatibleClient, RemoteOptions
+from semantic_map.core.model import Caption, Landmark
 
 #: Boston landmarks of osm_landmarks/boston.json (kind tags only; enough for REG).
 BOSTON = {

@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import pytest
-
 from lang2ltl2_grounding.core.errors import SpatialRelationError
 from lang2ltl2_grounding.core.relations import (
     CARDINAL_RELATIONS,
@@ -74,7 +73,7 @@ def test_viewpoint_relations_depend_on_the_robot(
 
 
 def test_right_of_follows_the_design_rule_at_every_angle() -> None:
-    """DESIGN.md: right = figure vector within 180 degrees counter-clockwise of the ground vector."""
+    """DESIGN.md: right = figure vector within 180 degrees CCW of the ground vector."""
     robot = (-15.0, 8.0)
     ground_angle = math.atan2(robot[1] - GROUND[1], robot[0] - GROUND[0])
     for degrees in range(5, 360, 10):
@@ -189,3 +188,17 @@ def test_phrasings_map_to_canonical_relations(phrase: str, relation: str) -> Non
 def test_unknown_phrase_without_embedder_is_an_error() -> None:
     with pytest.raises(SpatialRelationError, match="unknown spatial relation 'atop'"):
         RelationResolver().resolve("atop")
+
+
+@pytest.mark.parametrize(
+    ("phrase", "relation"),
+    [("on the right flank of", "right of"), ("on the left flank of", "left of"),
+     ("at the western edge of", "west of"), ("toward the north of", "north of"),
+     ("in close proximity to", "close to"), ("at the back side of", "behind"),
+     ("alongside of", "next to")],
+)
+def test_unknown_phrases_go_to_the_most_similar_relation(phrase: str, relation: str) -> None:
+    from lang2ltl2_grounding.core.embeddings import SentenceTransformerEmbedder
+
+    assert lookup_relation(phrase) is None
+    assert RelationResolver(SentenceTransformerEmbedder()).resolve(phrase, grounds=1) == relation

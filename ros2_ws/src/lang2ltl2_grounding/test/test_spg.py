@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from semantic_map.core.model import Landmark
-
 from lang2ltl2_grounding.core.errors import NoLandmarkMatchError, SpatialRelationError
 from lang2ltl2_grounding.core.spg import SpatialPredicateGrounder, ground_predicate
 from lang2ltl2_grounding.core.types import Candidate, SpatialPredicate
+from semantic_map.core.model import Landmark
 
 
 def _landmark(landmark_id: str, x: float, y: float) -> Landmark:
@@ -40,7 +39,8 @@ BAKERY = [Candidate("bakery", 0.9), Candidate("cafe", 0.3)]
 
 
 def _predicate(relation: str, grounds: tuple[str, ...] = ("bakery",)) -> SpatialPredicate:
-    return SpatialPredicate("a", f"the red car {relation} the bakery", relation, "red car", grounds)
+    expression = f"the red car {relation} the bakery"
+    return SpatialPredicate("a", expression, relation, "red car", grounds)
 
 
 @pytest.mark.parametrize(

@@ -15,6 +15,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -27,7 +28,8 @@ def _table(rows: list[tuple[str, ...]]) -> str:
     return "\n".join(lines)
 
 
-def _first_latched(folder: Path) -> float:
+def _first_latched(folder: Path) -> tuple[float, float]:
+    """Return (seconds to the server's "serving map" log line, seconds to the first message)."""
     os.environ["ROS_DOMAIN_ID"] = str((os.getpid() + 53) % 100 + 1)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     import rclpy
@@ -37,7 +39,16 @@ def _first_latched(folder: Path) -> float:
     start = time.perf_counter()
     server = subprocess.Popen(
         [sys.executable, "-m", "semantic_map.nodes.map_server_node", "--ros-args", "-p",
-         f"map_path:={folder}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+         f"map_path:={folder}"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    served: list[float] = []
+
+    def watch() -> None:
+        assert server.stdout is not None
+        for line in server.stdout:
+            if "serving map" in line and not served:
+                served.append(time.perf_counter() - start)
+
+    threading.Thread(target=watch, daemon=True).start()
     context = rclpy.context.Context()
     rclpy.init(context=context)
     node = rclpy.create_node("bench_listener", context=context)
@@ -55,7 +66,7 @@ def _first_latched(folder: Path) -> float:
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-    return received[0] if received else float("nan")
+    return (served[0] if served else float("nan"), received[0] if received else float("nan"))
 
 
 def main() -> int:
@@ -97,9 +108,10 @@ def main() -> int:
                          f"{load:.3f}", f"{convert:.3f}"))
         print(_table(rows))
         if not args.skip_server:
-            latency = _first_latched(root / "city4")
-            print(f"\nmap_server on city4 (175 landmarks, images): first latched message "
-                  f"{latency:.2f} s after the process start (target < 3 s)")
+            served, latency = _first_latched(root / "city4")
+            print(f"\nmap_server on city4 (175 landmarks, images), from the process start: map "
+                  f"published after {served:.2f} s, received by a waiting subscriber in another "
+                  f"process after {latency:.2f} s (target < 3 s)")
     return 0
 
 

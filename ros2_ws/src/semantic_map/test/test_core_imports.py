@@ -8,6 +8,7 @@ CORE_MODULES = [
     "semantic_map.core.storage", "semantic_map.core.graph", "semantic_map.core.paths",
     "semantic_map.core.lang2ltl_layout", "semantic_map.core.render_images",
     "semantic_map.core.cities", "semantic_map.core.osm_import", "semantic_map.cli",
+    "semantic_map.core.graphnav_import",
 ]
 
 

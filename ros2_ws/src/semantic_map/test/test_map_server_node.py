@@ -11,13 +11,9 @@ from pathlib import Path
 
 import pytest
 
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-_PROFILE = Path(__file__).resolve().parents[4] / "config" / "fastdds_loopback.xml"
-if _PROFILE.is_file():
-    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(_PROFILE)
-DOMAIN_ID = (os.getpid() + 37) % 100 + 1
-os.environ["ROS_DOMAIN_ID"] = str(DOMAIN_ID)
+# conftest.py has set the domain id of this run and the loopback-only settings.
+assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+DOMAIN_ID = int(os.environ["ROS_DOMAIN_ID"])
 
 import rclpy  # noqa: E402
 from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg  # noqa: E402

@@ -31,6 +31,7 @@ __all__ = [
     "negated_propositions",
     "normalize",
     "parse",
+    "patrol_parts",
     "prefix_to_infix",
     "substitute",
     "syntax_tree",
@@ -346,3 +347,29 @@ def display(formula: str) -> str:
         return text if top else f"({text})"
 
     return show(syntax_tree(formula), top=True)
+
+
+def patrol_parts(formula: str) -> tuple[list[str], list[str]] | None:
+    """Split a patrol formula ``G F p1 & .. & G F pn & G !q1 & ..`` into (visit, avoid) lists.
+
+    Returns None when the formula has any other shape. Such a formula holds on a lasso word
+    exactly when the cycle visits every ``p`` and no letter has a ``q``.
+    """
+    tree = syntax_tree(formula)
+    parts = list(tree[1:]) if tree[0] == "And" else [tree]
+    visit: list[str] = []
+    avoid: list[str] = []
+    for part in parts:
+        if part[0] != "G":
+            return None
+        body = part[1]
+        if body[0] == "F" and body[1][0] == "ap":
+            visit.append(body[1][1])
+            continue
+        negations = list(body[1:]) if body[0] == "And" else [body]
+        if not all(item[0] == "Not" and item[1][0] == "ap" for item in negations):
+            return None
+        avoid.extend(item[1][1] for item in negations)
+    if not visit:
+        return None
+    return sorted(set(visit)), sorted(set(avoid))

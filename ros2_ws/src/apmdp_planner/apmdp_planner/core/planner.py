@@ -18,6 +18,7 @@ searched with scipy's Dijkstra; automata are cached per formula.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
@@ -127,7 +128,7 @@ class WaypointGraph:
         return frozenset(self.landmark_waypoints)
 
     def nearest_waypoint(self, x: float, y: float) -> str:
-        """Return the id of the waypoint nearest to (x, y); raise PlannerError on an empty graph."""
+        """Return the id of the waypoint nearest to (x, y); PlannerError on an empty graph."""
         if not self.ids:
             raise PlannerError("the waypoint graph is empty; load a map with waypoints")
         return min(self.ids, key=lambda w: math.hypot(self.positions[w][0] - x,
@@ -175,7 +176,7 @@ class WaypointGraph:
     def directed_edges(
         self, blocked: frozenset[frozenset[str]] = frozenset()
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return (sources, targets, lengths) index arrays of both directions of every free edge."""
+        """Return (sources, targets, lengths) index arrays of both directions of free edges."""
         sources, targets, lengths = self._directed
         if not blocked:
             return sources, targets, lengths
@@ -390,6 +391,12 @@ def _search(
     if best is not None or len(graph_lengths) == 0:
         return best  # a task that can be finished is finished: finite plans come first
 
+    patrol = ltl.patrol_parts(tables.automaton.formula)
+    if patrol is not None:
+        solved = _patrol_search(graph, start, blocked, *patrol)
+        if solved is not _NOT_APPLICABLE:
+            return solved  # type: ignore[return-value]
+
     accepting_nodes = np.flatnonzero(
         np.isfinite(distance) & np.tile(tables.accepting, len(graph.ids))
     )
@@ -450,6 +457,79 @@ def _search(
     return best
 
 
+_NOT_APPLICABLE = object()
+#: Largest number of distinct patrol waypoints solved exactly by trying every visiting order.
+MAX_PATROL_POINTS = 7
+
+
+def _patrol_search(graph: WaypointGraph, start: int, blocked: frozenset[frozenset[str]],
+                   visit: list[str], avoid: list[str]) -> _Run | None | object:
+    """Exact cheapest lasso of a patrol formula (``G F p.. & G !q..``) by visiting orders.
+
+    A lasso u v^ω satisfies it iff v passes every waypoint of a ``p`` and no waypoint of the run
+    has a ``q``. With each ``p`` at one waypoint P_i, the cheapest v entered at x from the start
+    s costs min over cyclic orders and over the segment (P_a -> P_b) holding the entry of
+    d(s, x) + d(P_a, x) + d(x, P_b) + the other segments' shortest distances: every closed
+    walk through all P_i is at least that. Returns _NOT_APPLICABLE when a proposition has
+    several waypoints or there are too many waypoints to order exhaustively.
+    """
+    avoided = set(avoid)
+    places: list[int] = []
+    for proposition in visit:
+        holders = [i for i, w in enumerate(graph.ids) if proposition in graph.labels[w]]
+        if len(holders) != 1:
+            return _NOT_APPLICABLE if holders else None
+        places.append(holders[0])
+    points = sorted(set(places))
+    if len(points) < 2 or len(points) > MAX_PATROL_POINTS:
+        return _NOT_APPLICABLE
+    bad = np.array([bool(graph.labels[w] & avoided) for w in graph.ids], dtype=bool)
+    if bad[start] or bad[points].any():
+        return None
+    sources, targets, lengths = graph.directed_edges(blocked)
+    keep = ~bad[sources] & ~bad[targets]
+    size = len(graph.ids)
+    matrix = csr_matrix((lengths[keep], (sources[keep], targets[keep])), shape=(size, size))
+    from_start, start_predecessor = dijkstra(matrix, indices=start, return_predecessors=True)
+    from_points, point_predecessor = dijkstra(matrix, indices=points, return_predecessors=True)
+    between = from_points[:, points]
+    if not np.isfinite(between).all() or not np.isfinite(from_start[points]).all():
+        return None
+    best: tuple[float, tuple[int, ...], int, int] | None = None  # cost, order, segment, entry
+    first, rest = 0, list(range(1, len(points)))
+    for permutation in itertools.permutations(rest):
+        if len(rest) > 1 and permutation[0] > permutation[-1]:
+            continue  # a cycle and its reverse cost the same
+        order = (first, *permutation)
+        segments = [(order[i], order[(i + 1) % len(order)]) for i in range(len(order))]
+        tour = float(sum(between[a, b] for a, b in segments))
+        for index, (a, b) in enumerate(segments):
+            detour = from_start + from_points[a] + from_points[b]
+            entry = int(np.argmin(detour))
+            cost = tour - float(between[a, b]) + float(detour[entry])
+            if best is None or cost < best[0] - 1e-9:
+                best = (cost, order, index, entry)
+    assert best is not None
+    _, order, index, entry = best
+
+    def path(tree: np.ndarray, source: int, target: int) -> list[int]:
+        """Walk source -> target along a shortest-path tree rooted at source."""
+        nodes = [target]
+        while nodes[-1] != source:
+            nodes.append(int(tree[nodes[-1]]))
+        return nodes[::-1]
+
+    segments = [(order[i], order[(i + 1) % len(order)]) for i in range(len(order))]
+    segments = segments[index:] + segments[:index]  # the entry segment first
+    a, b = segments[0]
+    cycle = path(point_predecessor[b], points[b], entry)[::-1][1:]  # entry -> P_b
+    for c, d in segments[1:]:
+        cycle += path(point_predecessor[c], points[c], points[d])[1:]
+    cycle += path(point_predecessor[a], points[a], entry)[1:]  # P_a -> entry
+    prefix = path(start_predecessor, start, entry)
+    return _Run(0.0, prefix, cycle, frozenset())
+
+
 def _shortest_period(cycle: list[int]) -> list[int]:
     """Return the shortest v with cycle == v repeated (the same infinite word, cheaper to say)."""
     size = len(cycle)
@@ -504,9 +584,10 @@ def explain_unsatisfiable(formula: str) -> str:
     parts = ltl.conjuncts(formula)
     core = _minimal_core(parts, lambda subset: not ltl.is_satisfiable(_conjunction(subset)))
     if len(core) == 1:
-        return (f"the formula is unsatisfiable: {ltl.display(core[0])!r} can never hold, whatever the robot "
-                "does; rephrase the command")
-    return ("the formula is unsatisfiable: " + " and ".join(repr(ltl.display(part)) for part in core)
+        return (f"the formula is unsatisfiable: {ltl.display(core[0])!r} can never hold, "
+                "whatever the robot does; rephrase the command")
+    return ("the formula is unsatisfiable: "
+            + " and ".join(repr(ltl.display(part)) for part in core)
             + " contradict each other (no sequence of places satisfies all of them); "
             "rephrase the command")
 
@@ -530,8 +611,8 @@ def _explain_infeasible(
         if not any(tables.live[q] for q in after_start):
             here = _quote_all(sorted(graph.labels[start])) or "none"
             return (f"the start waypoint {start!r} (landmarks there: {here}) already violates "
-                    f"{ltl.display(formula)!r}: the formula constrains where the robot is now; start "
-                    "elsewhere or rephrase the command")
+                    f"{ltl.display(formula)!r}: the formula constrains where the robot is now; "
+                    "start elsewhere or rephrase the command")
     reachable = graph.reachable(start, blocked)
     propositions = ltl.atomic_propositions(formula)
     unreachable = [p for p in propositions
@@ -629,8 +710,10 @@ def plan_task(
     tables = automaton_tables(formula)
     run = _search(tables, graph, graph.index[start], blocked, automaton_states)
     if run is None:
-        reason = (_explain_infeasible(formula, graph, start, blocked, automaton_states)
-                  if explain else f"no route from waypoint {start!r} satisfies {ltl.display(formula)!r}")
+        if explain:
+            reason = _explain_infeasible(formula, graph, start, blocked, automaton_states)
+        else:
+            reason = f"no route from waypoint {start!r} satisfies {ltl.display(formula)!r}"
         return PlanResult(False, reason, ltl=formula)
     waypoints = tuple(graph.ids[i] for i in run.waypoints)
     cycle = tuple(graph.ids[i] for i in run.cycle)

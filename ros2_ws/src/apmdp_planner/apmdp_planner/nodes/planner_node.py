@@ -91,7 +91,8 @@ class PlannerNode(Node):
         with self._lock:
             self._graph = graph
         self.get_logger().info(
-            f"map {message.name!r}: {len(graph.ids)} waypoints, {len(graph.propositions)} landmarks")
+            f"map {message.name!r}: {len(graph.ids)} waypoints, "
+            f"{len(graph.propositions)} landmarks")
 
     def _on_pose(self, message: PoseStamped) -> None:
         with self._lock:
@@ -119,6 +120,9 @@ class PlannerNode(Node):
             return plan_task(ltl_formula, graph, start, explain=self.config.explain_infeasible)
         except PlannerError as error:  # a node never dies on bad input
             return PlanResult(False, str(error), ltl=ltl_formula)
+        except (RuntimeError, ValueError, MemoryError) as error:  # e.g. Spot giving up
+            return PlanResult(False, f"planning {ltl_formula!r} failed: {error}",
+                              ltl=ltl_formula)
 
     def _on_grounded(self, message: GroundedLTL) -> None:
         if not message.success:

@@ -173,6 +173,7 @@ class SimBaseNode(Node):
             self._pending = None
             self._finish_navigation(False, "stopped by /stop")
             self._stop_after_edge()
+            self._monitor = None  # the task is over: arriving at the edge's end reports nothing
             self._set_status(TaskStatus.IDLE, "stopped on request")
         response.success = True
         response.message = "stopping at the next waypoint"
@@ -295,6 +296,7 @@ class SimBaseNode(Node):
         graph = self._graph
         assert graph is not None
         self._finish_navigation(False, "preempted by a new plan")
+        formula = result.ltl  # as the plan says it (status reports it so)
         if not result.waypoints or result.waypoints[0] != self._at:
             # The plan was made for another start (the pose was stale): plan again from here.
             result = plan_task(result.ltl, graph, self._at, self._blocked)
@@ -307,7 +309,17 @@ class SimBaseNode(Node):
             self._set_status(TaskStatus.ABORTED, f"the plan names waypoints not in the map: "
                                                  f"{missing}")
             return
-        self._ltl = result.ltl
+        walk = list(result.waypoints) + list(result.cycle)
+        if result.cycle:
+            walk.append(result.cycle[0])
+        for a, b in zip(walk, walk[1:], strict=False):
+            try:
+                graph.edge_length(a, b)
+            except PlannerError:
+                self._set_status(TaskStatus.ABORTED, f"the plan jumps from {a!r} to {b!r}, "
+                                                     "which no edge of the map joins")
+                return
+        self._ltl = formula
         try:
             self._monitor = TaskMonitor(result.ltl, graph.labels)
         except PlannerError as error:
@@ -383,7 +395,8 @@ class SimBaseNode(Node):
     # --- helpers -----------------------------------------------------------------------------
 
     def _moving(self) -> bool:
-        return bool(self._route)
+        """Whether the base is between two waypoints (it then finishes that edge first)."""
+        return bool(self._route) and self._travelled > 0
 
     def _stop_after_edge(self) -> None:
         """Keep only the edge being walked (if any); forget the rest of the route."""
@@ -423,7 +436,8 @@ class SimBaseNode(Node):
     def _path_length(self, walk: list[str]) -> float:
         if self._graph is None:
             return 0.0
-        return sum(self._graph.edge_length(a, b) for a, b in zip(walk, walk[1:], strict=False))
+        return float(sum(self._graph.edge_length(a, b)
+                         for a, b in zip(walk, walk[1:], strict=False)))
 
     def _update_position(self) -> None:
         graph = self._graph

@@ -63,9 +63,14 @@ class SentenceTransformerEmbedder:
         model_path: a sentence-transformers model folder; default: the packaged model.
         device: torch device, "cpu" by default (the embedded backend never needs a GPU).
         batch_size: texts per forward pass.
+        engine: "torch" (default, no sentence-transformers import) or "sentence-transformers".
+        threads: torch CPU threads to use at most (process-wide, set when the model loads);
+            1 by default: on the project's 2 shared cores one query takes about 20 ms with one
+            thread and 180 ms with two competing ones. 0 leaves torch's setting alone.
+
     """
 
-    _shared: dict[tuple[str, str], Any] = {}
+    _shared: dict[tuple[str, str, str], Any] = {}
     _lock = threading.Lock()
 
     def __init__(
@@ -74,6 +79,7 @@ class SentenceTransformerEmbedder:
         device: str = "cpu",
         batch_size: int = 64,
         engine: str = "torch",
+        threads: int = 1,
     ) -> None:
         if engine not in ("torch", "sentence-transformers"):
             raise ValueError(f"unknown engine {engine!r}; use 'torch' or 'sentence-transformers'")
@@ -81,6 +87,7 @@ class SentenceTransformerEmbedder:
         self.device = device
         self.batch_size = batch_size
         self.engine = engine
+        self.threads = threads
         self._cache: dict[str, np.ndarray] = {}
 
     def _model(self) -> Any:
@@ -92,6 +99,10 @@ class SentenceTransformerEmbedder:
                 os.environ.setdefault("HF_HUB_OFFLINE", "1")
                 os.environ.setdefault("TRANSFORMERS_OFFLINE", "1")
                 try:
+                    import torch
+
+                    if self.threads > 0 and torch.get_num_threads() > self.threads:
+                        torch.set_num_threads(self.threads)
                     if self.engine == "torch":
                         model = _MiniLMEncoder(self.model_path, self.device)
                     else:
@@ -118,7 +129,7 @@ class SentenceTransformerEmbedder:
                 normalize_embeddings=True,
                 show_progress_bar=False,
             )
-            for text, vector in zip(missing, normalize_rows(vectors)):
+            for text, vector in zip(missing, normalize_rows(vectors), strict=True):
                 self._cache[text] = vector
         if not texts:
             return np.zeros((0, 384), dtype=np.float32)
@@ -136,6 +147,7 @@ class RemoteEmbedder:
         max_retries: retries after the first attempt, with exponential backoff.
         backoff_s: first backoff delay.
         client: a ready client (tests inject one with a fake transport).
+
     """
 
     def __init__(
@@ -164,7 +176,7 @@ class RemoteEmbedder:
                     f"the embeddings of {self.client.options.base_url} are not finite vectors; "
                     "check the embedding model"
                 )
-            for text, vector in zip(missing, normalize_rows(vectors)):
+            for text, vector in zip(missing, normalize_rows(vectors), strict=True):
                 self._cache[text] = vector
         if not texts:
             return np.zeros((0, 0), dtype=np.float32)
@@ -172,11 +184,14 @@ class RemoteEmbedder:
 
 
 def make_embedder(backend: str = "embedded", **options: Any) -> TextEmbedder:
-    """Return an embedder: ``"embedded"`` (all-MiniLM-L6-v2; ``model_path``, ``device``,
-    ``batch_size``, ``engine``) or ``"remote"`` (``base_url``, ``model``, ``api_key_env``,
-    ``timeout_s``, ``max_retries``, ``backoff_s``). Other options are ignored."""
+    """Return an embedder: ``"embedded"`` (all-MiniLM-L6-v2) or ``"remote"``.
+
+    Embedded options: ``model_path``, ``device``, ``batch_size``, ``engine``, ``threads``;
+    remote options: ``base_url``, ``model``, ``api_key_env``, ``timeout_s``, ``max_retries``, ``backoff_s``.
+    Other options are ignored.
+    """
     if backend == "embedded":
-        allowed = {"model_path", "device", "batch_size", "engine"}
+        allowed = {"model_path", "device", "batch_size", "engine", "threads"}
         return SentenceTransformerEmbedder(**{k: v for k, v in options.items() if k in allowed})
     if backend == "remote":
         allowed = {"base_url", "model", "api_key_env", "timeout_s", "max_retries", "backoff_s"}
@@ -283,15 +298,14 @@ class _MiniLMEncoder:
                 batch, _, size = hidden.shape
                 head_size = size // self.heads
                 attention_bias = (1.0 - mask[:, None, None, :].to(hidden.dtype)) * -1e9
+                shape = (batch, width, self.heads, head_size)
                 for layer in range(self.layers):
+                    prefix = f"encoder.layer.{layer}.attention.self"
+                    query, key, value = (
+                        self._linear(hidden, f"{prefix}.{name}").view(shape).transpose(1, 2)
+                        for name in ("query", "key", "value")
+                    )
                     prefix = f"encoder.layer.{layer}"
-
-                    def heads(x: Any) -> Any:
-                        return x.view(batch, width, self.heads, head_size).transpose(1, 2)
-
-                    query = heads(self._linear(hidden, f"{prefix}.attention.self.query"))
-                    key = heads(self._linear(hidden, f"{prefix}.attention.self.key"))
-                    value = heads(self._linear(hidden, f"{prefix}.attention.self.value"))
                     context = functional.scaled_dot_product_attention(
                         query, key, value, attn_mask=attention_bias)
                     context = context.transpose(1, 2).reshape(batch, width, size)

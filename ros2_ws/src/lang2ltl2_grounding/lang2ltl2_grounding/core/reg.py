@@ -73,7 +73,7 @@ def landmark_description(landmark: Landmark) -> str:
             if key == "building" and kind not in ("building",):
                 kind = f"{kind} building"
             break
-    if not kind and tags.get("building", "").lower() in _GENERIC_VALUES | {""} and "building" in tags:
+    if not kind and "building" in tags:
         kind = "building"
     cuisine = _words(tags.get("cuisine", ""))
     if cuisine and kind:
@@ -99,6 +99,7 @@ class LandmarkRanker:
         min_similarity: best-candidate similarity below which a phrase matches nothing.
         map_name: used in error messages.
         text_mode: "both" (default), "text" (:meth:`Landmark.text` only) or "description".
+
     """
 
     def __init__(
@@ -154,7 +155,9 @@ class LandmarkRanker:
                 f"{where} has no landmarks, so nothing matches {text!r}; load a map with landmarks"
             )
         scores = self.similarities(text)
-        order = sorted(range(len(scores)), key=lambda index: (-float(scores[index]), self._ids[index]))
+        order = sorted(
+            range(len(scores)), key=lambda index: (-float(scores[index]), self._ids[index])
+        )
         best = float(scores[order[0]])
         if best < self.min_similarity:
             closest = ", ".join(
@@ -171,6 +174,8 @@ class LandmarkRanker:
             for index in order[:count]
         ]
 
-    def rank_many(self, expressions: Sequence[str], top_k: int = DEFAULT_TOP_K) -> list[list[Candidate]]:
+    def rank_many(
+        self, expressions: Sequence[str], top_k: int = DEFAULT_TOP_K
+    ) -> list[list[Candidate]]:
         """Return :meth:`rank` of each expression, in order."""
         return [self.rank(expression, top_k) for expression in expressions]

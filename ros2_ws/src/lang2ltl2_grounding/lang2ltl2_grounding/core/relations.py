@@ -85,7 +85,9 @@ __all__ = [
 #: Figure-to-ground distance limit outdoors (DESIGN.md: 50 m outdoors, 2 m indoors).
 DEFAULT_MAX_DISTANCE_M = 50.0
 
-VIEWPOINT_RELATIONS: tuple[str, ...] = ("left of", "right of", "in front of", "behind", "opposite to")
+VIEWPOINT_RELATIONS: tuple[str, ...] = (
+    "left of", "right of", "in front of", "behind", "opposite to"
+)
 NEAR_RELATIONS: tuple[str, ...] = ("near", "next to", "adjacent to", "close to", "by")
 CARDINAL_RELATIONS: tuple[str, ...] = (
     "north of",
@@ -98,7 +100,9 @@ CARDINAL_RELATIONS: tuple[str, ...] = (
     "southwest of",
 )
 #: The 19 relations of the paper and its reference code, canonical spelling.
-RELATIONS: tuple[str, ...] = (*VIEWPOINT_RELATIONS, *NEAR_RELATIONS, "between", *CARDINAL_RELATIONS)
+RELATIONS: tuple[str, ...] = (
+    *VIEWPOINT_RELATIONS, *NEAR_RELATIONS, "between", *CARDINAL_RELATIONS
+)
 
 # Unit direction of each cardinal relation and the half-angle of its wedge (degrees).
 _CARDINAL_WEDGES: dict[str, tuple[tuple[float, float], float]] = {
@@ -113,6 +117,12 @@ _CARDINAL_WEDGES: dict[str, tuple[tuple[float, float], float]] = {
 }
 
 _EPSILON = 1e-9
+_DIRECTION_WORDS = frozenset({
+    "left", "right", "front", "behind", "back", "rear", "north", "south", "east", "west",
+    "northeast", "northwest", "southeast", "southwest", "near", "next", "beside", "between",
+    "opposite", "across", "adjacent", "close",
+})
+_KEYWORD_BONUS = 0.2
 
 
 def _build_phrases() -> dict[str, str]:
@@ -139,7 +149,8 @@ def _build_phrases() -> dict[str, str]:
             "to the {s} from",
         ):
             phrases[template.format(s=side)] = canonical
-    for phrase in ("in front of", "at the front of", "in the front of", "ahead of", "out front of"):
+    for phrase in ("in front of", "at the front of", "in the front of", "ahead of",
+                   "out front of"):
         phrases[phrase] = "in front of"
     for phrase in (
         "behind",
@@ -249,8 +260,10 @@ class RelationResolver:
     """Map any relation phrase to one of the 19 known relations.
 
     Known phrasings are looked up in :data:`RELATION_PHRASES`; anything else goes to the
-    relation whose phrasings are most similar by embedding cosine similarity ("to the upper
-    side of" -> "north of"). Without an embedder, unknown phrases raise SpatialRelationError.
+    relation whose phrasings are most similar by embedding cosine similarity, plus 0.2 when a
+    phrasing shares a direction word with the phrase ("on the right flank of" -> "right of",
+    "at the western edge of" -> "west of"). Without an embedder, unknown phrases raise
+    SpatialRelationError.
     """
 
     def __init__(self, embedder: TextEmbedder | None = None) -> None:
@@ -258,8 +271,12 @@ class RelationResolver:
         self._phrases = sorted(RELATION_PHRASES)
         self._phrase_vectors: np.ndarray | None = None
 
-    def resolve(self, phrase: str) -> str:
-        """Return the canonical relation name for ``phrase``."""
+    def resolve(self, phrase: str, grounds: int | None = None) -> str:
+        """Return the canonical relation name for ``phrase``.
+
+        ``grounds``, when given, limits an embedding match to relations taking that many
+        ground landmarks (an unknown one-ground phrase never becomes "between").
+        """
         known = lookup_relation(phrase)
         if known is not None:
             return known
@@ -274,8 +291,20 @@ class RelationResolver:
             )
         if self._phrase_vectors is None:
             self._phrase_vectors = self._embedder.embed(self._phrases)
-        query = self._embedder.embed([text])[0]
-        best = int(np.argmax(self._phrase_vectors @ query))
+        similarities = self._phrase_vectors @ self._embedder.embed([text])[0]
+        # Sentence embeddings barely tell "left" from "right": a shared direction word counts.
+        words = set(re.findall(r"[a-z]+", text))
+        bonus = np.array([
+            _KEYWORD_BONUS if words & _DIRECTION_WORDS & set(p.replace("-", " ").split()) else 0.0
+            for p in self._phrases
+        ])
+        similarities = similarities + bonus
+        if grounds is not None:
+            allowed = np.array(
+                [ground_count(RELATION_PHRASES[p]) == grounds for p in self._phrases]
+            )
+            similarities = np.where(allowed, similarities, -np.inf)
+        best = int(np.argmax(similarities))
         return RELATION_PHRASES[self._phrases[best]]
 
 

@@ -57,6 +57,7 @@ class OpenAICompatibleClient:
         options: server, model, key variable, timeout and retry policy.
         opener: a replacement for ``urllib.request.urlopen`` (tests inject a fake one).
         sleep: a replacement for ``time.sleep`` (tests avoid waiting for backoff).
+
     """
 
     def __init__(

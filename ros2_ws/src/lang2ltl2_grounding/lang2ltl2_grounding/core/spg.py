@@ -63,6 +63,7 @@ def ground_predicate(
         NoLandmarkMatchError: there is no figure candidate at all.
         SpatialRelationError: the relation is unknown, has the wrong number of grounds, or no
             candidate combination satisfies it.
+
     """
     by_id = _landmarks_by_id(landmarks)
     if not figure_candidates:
@@ -79,7 +80,9 @@ def ground_predicate(
             score=float(best.score),
             candidates=tuple(figure_candidates),
         )
-    relation = (resolver or _resolver_for(embedder)).resolve(predicate.relation)
+    relation = (resolver or _resolver_for(embedder)).resolve(
+        predicate.relation, grounds=len(ground_candidates) or None
+    )
     expected = ground_count(relation)
     if len(ground_candidates) != expected:
         raise SpatialRelationError(
@@ -137,6 +140,7 @@ class SpatialPredicateGrounder:
         landmarks: the map's landmarks (``SemanticMap.landmarks`` or a list).
         embedder: maps unknown relation phrases to known relations; optional.
         max_distance_m: the largest figure-to-ground distance (50 m outdoors, 2 m indoors).
+
     """
 
     def __init__(
@@ -183,7 +187,9 @@ def _resolver_for(embedder: TextEmbedder | None) -> RelationResolver:
     return cached[1]
 
 
-def _landmarks_by_id(landmarks: Mapping[str, Landmark] | Sequence[Landmark]) -> dict[str, Landmark]:
+def _landmarks_by_id(
+    landmarks: Mapping[str, Landmark] | Sequence[Landmark],
+) -> dict[str, Landmark]:
     """Return the landmarks keyed by id, whichever container they came in."""
     if isinstance(landmarks, Mapping):
         return {landmark.id: landmark for landmark in landmarks.values()}

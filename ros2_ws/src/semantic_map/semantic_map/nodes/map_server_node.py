@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import rclpy
 from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
@@ -50,7 +51,7 @@ class _ServedMap:
 class MapServer(Node):
     """Serves one semantic map folder on /semantic_map (latched) and /get_map."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__("map_server", **kwargs)
         self.declare_parameter("map_path", "", ParameterDescriptor(
             description="Map folder to serve (holding map.json); empty or a bundled map's "
@@ -148,13 +149,20 @@ class MapServer(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the map_server node until shut down."""
     rclpy.init(args=args)
-    node = MapServer()
+    node: MapServer | None = None
     try:
+        node = MapServer()
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # A SIGTERM that lands while the node starts shuts the context down under rclpy's feet
+        # and surfaces as some other error; that is a normal stop, anything else is not.
+        if rclpy.ok():
+            raise
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
 
 

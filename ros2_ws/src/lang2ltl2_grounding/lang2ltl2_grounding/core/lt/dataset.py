@@ -40,6 +40,7 @@ __all__ = [
     "augment",
     "default_data_dir",
     "formula_split",
+    "is_consistent",
     "load_dataset",
     "symbols_in_order",
     "tokenize",
@@ -273,7 +274,8 @@ _PARAPHRASES: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...] = (
         ("at most",), ("at most", "no more than", "not more than", "a maximum of", "up to"),
     ),
     (
-        ("at least",), ("at least", "no less than", "not less than", "a minimum of", "no fewer than"),
+        ("at least",),
+        ("at least", "no less than", "not less than", "a minimum of", "no fewer than"),
     ),
     (
         ("exactly",), ("exactly", "precisely"),
@@ -354,6 +356,15 @@ def _formula_symbols(prefix: Sequence[str]) -> set[str]:
     return {token for token in prefix if token in SYMBOLS}
 
 
+def is_consistent(example: Example) -> bool:
+    """Whether the formula's symbols are exactly the utterance's.
+
+    Four rows of the dataset are not (e.g. "don not stop visiting a b and c" with a
+    five-symbol formula); ``augment`` leaves them out of training, evaluation keeps them.
+    """
+    return _formula_symbols(example.prefix) == set(symbols_in_order(tokenize(example.utterance)))
+
+
 def augment(
     examples: Sequence[Example],
     seed: int,
@@ -367,9 +378,11 @@ def augment(
     Each original appears once as is, ``permutations`` times with a random consistent renaming
     of its symbols, and ``paraphrases`` times paraphrased and noised; then ``compositions``
     conjunctions of two commands of different patterns over disjoint symbols are added. Only
-    ever call this on the training part of a split.
+    ever call this on the training part of a split. Inconsistent rows (``is_consistent``) are
+    left out.
     """
     rng = random.Random(seed)
+    examples = [example for example in examples if is_consistent(example)]
     pairs: list[tuple[str, tuple[str, ...]]] = []
     for example in examples:
         tokens = tokenize(example.utterance)
@@ -377,7 +390,7 @@ def augment(
         for _ in range(permutations):
             shuffled = list(SYMBOLS)
             rng.shuffle(shuffled)
-            mapping = dict(zip(SYMBOLS, shuffled))
+            mapping = dict(zip(SYMBOLS, shuffled, strict=True))
             text = " ".join(_rename(tokens, mapping))
             if rng.random() < 0.5:
                 text = _noise(text, rng)

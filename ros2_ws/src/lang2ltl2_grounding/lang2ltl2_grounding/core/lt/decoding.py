@@ -19,7 +19,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import torch
-
 from apmdp_planner.core.ltl import PREFIX_ARITY
 
 __all__ = ["DecodedFormula", "DEFAULT_MAX_LENGTH", "can_finish", "greedy_decode", "token_mask"]
@@ -38,7 +37,7 @@ class DecodedFormula:
 
 
 def can_finish(need: int, missing: int, remaining: int) -> bool:
-    """Whether ``need`` open operands and ``missing`` required symbols fit in ``remaining`` steps."""
+    """Whether ``need`` open operands and ``missing`` symbols fit in ``remaining`` steps."""
     if need == 0:
         return missing == 0
     cost = need if missing <= need else 2 * missing - need
@@ -126,5 +125,5 @@ def greedy_decode(
         previous = next_previous
     return [
         DecodedFormula(tuple(tokens), sum(probs_) / len(probs_))
-        for tokens, probs_ in zip(outputs, probabilities)
+        for tokens, probs_ in zip(outputs, probabilities, strict=True)
     ]

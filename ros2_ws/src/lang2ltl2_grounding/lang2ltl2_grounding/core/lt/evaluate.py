@@ -20,7 +20,8 @@ from functools import lru_cache
 from pathlib import Path
 
 from apmdp_planner.core.errors import FormulaError
-from apmdp_planner.core.ltl import are_equivalent
+from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, normalize
+
 from lang2ltl2_grounding.core.errors import TranslationError
 from lang2ltl2_grounding.core.lt.dataset import (
     Example,
@@ -62,10 +63,26 @@ class EvaluationResult:
         return self.correct / self.total if self.total else 0.0
 
 
+#: A prediction this much longer than the gold formula (characters: 2x + 40) is counted wrong
+#: without asking Spot: a degenerate, very long formula can keep Spot's equivalence check busy
+#: for minutes, and no correct answer of the model has ever been that long.
+LENGTH_GUARD_FACTOR = 2
+
+
 @lru_cache(maxsize=100_000)
 def equivalent(predicted: str, gold: str) -> bool:
-    """Spot language equivalence of two infix formulas; an unparsable prediction is wrong."""
+    """Spot language equivalence of two infix formulas; an unparsable prediction is wrong.
+
+    Cheap exits first: identical normal forms are equivalent, different proposition sets are
+    not, and a prediction over the length guard is wrong; otherwise Spot decides.
+    """
     try:
+        if normalize(predicted) == normalize(gold):
+            return True
+        if atomic_propositions(predicted) != atomic_propositions(gold):
+            return False
+        if len(predicted) > LENGTH_GUARD_FACTOR * len(gold) + 40:
+            return False
         return are_equivalent(predicted, gold)
     except FormulaError:
         return False
@@ -82,7 +99,7 @@ def evaluate(
     """
     result = EvaluationResult(name=name)
     outputs = translate_batch([e.utterance for e in examples])
-    for example, output in zip(examples, outputs):
+    for example, output in zip(examples, outputs, strict=True):
         predicted = output.lifted_ltl if isinstance(output, Translation) else f"<{output}>"
         ok = isinstance(output, Translation) and equivalent(predicted, example.infix)
         counts = result.per_pattern.setdefault(example.pattern, [0, 0])

@@ -28,7 +28,10 @@ __all__ = [
     "ModelConfig",
     "Seq2Seq",
     "TARGET_OPERATORS",
+    "StepDecoder",
     "Vocabulary",
+    "need_deltas",
+    "needs_before",
     "target_vocabulary",
 ]
 
@@ -96,6 +99,8 @@ class ModelConfig:
     hidden_size: int = 256
     layers: int = 2
     dropout: float = 0.2
+    max_positions: int = 192
+    max_need: int = 32
 
     def to_dict(self) -> dict[str, float | int]:
         """Return the config as a plain dict (for the checkpoint)."""
@@ -120,6 +125,10 @@ class Seq2Seq(nn.Module):
         self.target_embedding = nn.Embedding(
             config.target_vocabulary_size, config.embedding_size, padding_idx=0
         )
+        #: The decoder also sees its step number and the arity counter (operands still open),
+        #: which makes counting ("exactly five times" -> 5 nested blocks) much easier.
+        self.position_embedding = nn.Embedding(config.max_positions, config.embedding_size)
+        self.need_embedding = nn.Embedding(config.max_need, config.embedding_size)
         self.decoder = nn.GRU(
             config.embedding_size, config.hidden_size, num_layers=config.layers,
             batch_first=True, dropout=config.dropout,
@@ -156,9 +165,20 @@ class Seq2Seq(nn.Module):
         state: torch.Tensor,
         memory: torch.Tensor,
         mask: torch.Tensor,
+        positions: torch.Tensor,
+        needs: torch.Tensor,
     ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Run the decoder over previous target ids (batch, steps); return logits and state."""
-        embedded = self.dropout(self.target_embedding(previous))
+        """Run the decoder over previous target ids (batch, steps); return logits and state.
+
+        ``positions`` and ``needs`` (batch, steps) are each step's index and the number of
+        operands still open before it.
+        """
+        positions = positions.clamp(max=self.config.max_positions - 1)
+        needs = needs.clamp(min=0, max=self.config.max_need - 1)
+        embedded = self.dropout(
+            self.target_embedding(previous) + self.position_embedding(positions)
+            + self.need_embedding(needs)
+        )
         outputs, state = self.decoder(embedded, state)
         scores = torch.bmm(self.attention(outputs), memory.transpose(1, 2))
         scores = scores.masked_fill(~mask.unsqueeze(1), float("-inf"))
@@ -167,8 +187,57 @@ class Seq2Seq(nn.Module):
         combined = torch.tanh(self.combine(torch.cat([outputs, context], dim=-1)))
         return self.output(self.dropout(combined)), state
 
-    def forward(self, source: torch.Tensor, previous: torch.Tensor) -> torch.Tensor:
+    def forward(
+        self, source: torch.Tensor, previous: torch.Tensor, needs: torch.Tensor
+    ) -> torch.Tensor:
         """Teacher-forced logits (batch, steps, target vocabulary)."""
         memory, mask, state = self.encode(source)
-        logits, _ = self.decode(previous, state, memory, mask)
+        positions = torch.arange(previous.shape[1]).unsqueeze(0).expand_as(previous)
+        logits, _ = self.decode(previous, state, memory, mask, positions, needs)
         return logits
+
+
+def need_deltas(target: Vocabulary) -> torch.Tensor:
+    """For each target id, how emitting it changes the count of open operands."""
+    from apmdp_planner.core.ltl import PREFIX_ARITY
+
+    deltas = []
+    for token in target.tokens:
+        if token in PREFIX_ARITY:
+            deltas.append(PREFIX_ARITY[token] - 1)
+        elif token in SYMBOLS:
+            deltas.append(-1)
+        else:
+            deltas.append(0)
+    return torch.tensor(deltas, dtype=torch.long)
+
+
+def needs_before(target_ids: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor:
+    """Open-operand count before each step of padded gold ids (batch, steps)."""
+    change = deltas[target_ids]
+    after = 1 + torch.cumsum(change, dim=1)
+    return torch.cat([torch.ones_like(after[:, :1]), after[:, :-1]], dim=1).clamp(min=0)
+
+
+class StepDecoder:
+    """Adapter from the model to ``decoding.greedy_decode``'s one-step function."""
+
+    def __init__(self, model: Seq2Seq, source: torch.Tensor, deltas: torch.Tensor) -> None:
+        """Encode the source batch once."""
+        self.model = model
+        self.memory, self.mask, self.state = model.encode(source)
+        self.deltas = deltas
+        self.position = 0
+        self.need = torch.ones(source.shape[0], dtype=torch.long)
+
+    def __call__(self, previous: torch.Tensor) -> torch.Tensor:
+        """Feed the previous ids (batch,) and return the next logits (batch, vocabulary)."""
+        if self.position > 0:
+            self.need = self.need + self.deltas[previous]
+        positions = torch.full_like(previous, self.position).unsqueeze(1)
+        logits, self.state = self.model.decode(
+            previous.unsqueeze(1), self.state, self.memory, self.mask, positions,
+            self.need.unsqueeze(1),
+        )
+        self.position += 1
+        return logits[:, 0]

@@ -6,29 +6,27 @@ formulas in Spot infix; the answer is parsed and checked with Spot (through the
 ``apmdp_planner.core.ltl`` adapter): it must parse and use only the command's symbols. An invalid
 answer is sent back once with the reason; a second invalid answer raises RemoteTranslationError.
 
-HTTP: standard library only (urllib). Timeouts per request, retries with exponential backoff on
-HTTP 429 and 5xx, connection errors and timeouts; other HTTP errors fail at once. The API key is
-read from the environment variable named by ``api_key_env`` (no Authorization header is sent
-when it is unset, which local servers such as vLLM, Ollama or llama.cpp accept).
+HTTP goes through the package's shared standard-library client (``core/remote_http.py``):
+timeouts per request, retries with exponential backoff on HTTP 429 and 5xx, connection errors
+and timeouts; other HTTP errors fail at once. The API key is read from the environment variable
+named by ``api_key_env`` (no Authorization header is sent when it is unset, which local servers
+such as vLLM, Ollama or llama.cpp accept).
 """
 
 from __future__ import annotations
 
-import json
-import os
 import re
-import socket
 import time
-import urllib.error
-import urllib.request
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol
 
 from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import atomic_propositions, normalize
+
 from lang2ltl2_grounding.core.errors import RemoteBackendError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import Example, symbols_in_order
 from lang2ltl2_grounding.core.lt.translator import check_lifted_command
+from lang2ltl2_grounding.core.remote_http import OpenAICompatibleClient, RemoteOptions
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
@@ -38,7 +36,6 @@ __all__ = [
     "parse_answer",
 ]
 
-RETRYABLE_STATUS = frozenset({408, 409, 425, 429, 500, 502, 503, 504})
 SYSTEM_PROMPT = (
     "You translate robot commands into linear temporal logic (LTL). In a lifted command each "
     "place is replaced by one of the symbols a, b, c, d, h. Answer with exactly one LTL formula "
@@ -77,7 +74,7 @@ def parse_answer(answer: str, command: str) -> str:
     lines = [line.strip() for line in text.splitlines() if line.strip()]
     labelled = [line for line in lines if line.lower().startswith("ltl:")]
     candidate = (labelled[-1][4:] if labelled else (lines[0] if lines else "")).strip()
-    candidate = candidate.strip("`'\" ").rstrip(".")
+    candidate = candidate.strip(" `'\".;")
     if not candidate:
         raise RemoteTranslationError(f"the remote model gave an empty answer for {command!r}")
     try:
@@ -104,8 +101,8 @@ class RemoteTranslator:
 
     def __init__(
         self,
-        base_url: str = "https://api.openai.com/v1",
-        model: str = "gpt-4o",
+        base_url: str = "",
+        model: str = "",
         api_key_env: str = "OPENAI_API_KEY",
         timeout_s: float = 30.0,
         max_retries: int = 3,
@@ -128,11 +125,18 @@ class RemoteTranslator:
         self.api_key_env = api_key_env
         self.timeout_s = float(timeout_s)
         self.max_retries = int(max_retries)
-        self.backoff_s = float(backoff_s)
         self.k = int(k)
+        try:
+            self._client = OpenAICompatibleClient(
+                RemoteOptions(base_url=self.base_url, model=model, api_key_env=api_key_env,
+                              timeout_s=self.timeout_s, max_retries=self.max_retries,
+                              backoff_s=float(backoff_s)),
+                sleep=sleep,
+            )
+        except RemoteBackendError as error:
+            raise RemoteTranslationError(str(error)) from error
         self._retriever = retriever
         self._examples = examples
-        self._sleep = sleep
 
     @property
     def retriever(self) -> Retriever:
@@ -145,52 +149,11 @@ class RemoteTranslator:
         return self._retriever
 
     def _post(self, messages: list[dict[str, str]]) -> str:
-        """POST one chat request with retries; return the answer text."""
-        url = f"{self.base_url}/chat/completions"
-        body = json.dumps(
-            {"model": self.model, "messages": messages, "temperature": 0}
-        ).encode("utf-8")
-        headers = {"Content-Type": "application/json"}
-        key = os.environ.get(self.api_key_env, "") if self.api_key_env else ""
-        if key:
-            headers["Authorization"] = f"Bearer {key}"
-        last_reason = ""
-        for attempt in range(self.max_retries + 1):
-            if attempt:
-                self._sleep(self.backoff_s * 2 ** (attempt - 1))
-            request = urllib.request.Request(url, data=body, headers=headers, method="POST")
-            try:
-                with urllib.request.urlopen(request, timeout=self.timeout_s) as response:
-                    payload = json.loads(response.read().decode("utf-8"))
-                return str(payload["choices"][0]["message"]["content"] or "")
-            except urllib.error.HTTPError as error:
-                detail = error.read().decode("utf-8", "replace")[:200]
-                last_reason = f"HTTP {error.code} from {url}: {detail}"
-                if error.code in (401, 403):
-                    raise RemoteTranslationError(
-                        f"{last_reason}; set the API key in the environment variable "
-                        f"{self.api_key_env!r}"
-                    ) from error
-                if error.code not in RETRYABLE_STATUS:
-                    raise RemoteTranslationError(
-                        f"{last_reason}; check base_url and model ({self.model!r})"
-                    ) from error
-            except (TimeoutError, socket.timeout) as error:
-                last_reason = f"no answer from {url} within {self.timeout_s:g} s ({error})"
-            except urllib.error.URLError as error:
-                if isinstance(error.reason, (TimeoutError, socket.timeout)):
-                    last_reason = f"no answer from {url} within {self.timeout_s:g} s"
-                else:
-                    last_reason = f"cannot reach {url}: {error.reason}"
-            except (ValueError, KeyError, IndexError, TypeError) as error:
-                raise RemoteTranslationError(
-                    f"{url} answered something that is not an OpenAI chat completion ({error}); "
-                    "check base_url"
-                ) from error
-        raise RemoteTranslationError(
-            f"the remote LT backend failed after {self.max_retries + 1} attempts: {last_reason}; "
-            "check that the server runs and base_url is right, or use the embedded backend"
-        )
+        """Send one chat request (retries and backoff in the shared client); return the text."""
+        try:
+            return self._client.chat(messages, temperature=0)
+        except RemoteBackendError as error:
+            raise RemoteTranslationError(str(error)) from error
 
     def _translate_valid(self, command: str, examples: Sequence[Example]) -> Translation:
         messages = build_messages(command, examples)
@@ -232,6 +195,6 @@ class RemoteTranslator:
         return results
 
     def options(self) -> dict[str, Any]:
-        """The endpoint settings (no key), for logs."""
+        """Return the endpoint settings (no key), for logs."""
         return {"base_url": self.base_url, "model": self.model, "api_key_env": self.api_key_env,
                 "timeout_s": self.timeout_s, "max_retries": self.max_retries, "k": self.k}

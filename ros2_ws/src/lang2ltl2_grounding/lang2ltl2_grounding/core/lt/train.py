@@ -27,7 +27,10 @@ from lang2ltl2_grounding.core.lt.model import (
     BOS,
     ModelConfig,
     Seq2Seq,
+    StepDecoder,
     Vocabulary,
+    need_deltas,
+    needs_before,
     target_vocabulary,
 )
 
@@ -130,15 +133,7 @@ def decode_batch(
                 for t in tokens
             ]
             source = _pad([source_vocabulary.encode(t) or [1] for t in tokens])
-            memory, mask, state = model.encode(source)
-            holder = {"state": state}
-
-            def step(previous: torch.Tensor) -> torch.Tensor:
-                logits, holder["state"] = model.decode(
-                    previous.unsqueeze(1), holder["state"], memory, mask
-                )
-                return logits[:, 0]
-
+            step = StepDecoder(model, source, need_deltas(target))
             decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
             results.extend((d.tokens, d.confidence) for d in decoded)
     return results
@@ -187,6 +182,7 @@ def train(
     options: TrainingOptions | None = None,
     progress: bool = True,
     log: Callable[[str], None] = print,
+    checkpoint_name: str = CHECKPOINT_NAME,
 ) -> Path:
     """Train a model and write ``lt_model.pt`` (+ ``.sha256``) into ``out_dir``; return its path.
 
@@ -218,6 +214,7 @@ def train(
     rng = random.Random(options.seed)
     symbol_ids = {source_vocabulary.index[s] for s in lt_dataset.SYMBOLS}
     bos = target.index[BOS]
+    deltas = need_deltas(target)
 
     epoch_data = [
         augment(split.train, seed=options.seed + epoch, permutations=options.permutations,
@@ -235,7 +232,7 @@ def train(
     validation_targets = [e.prefix for e in split.validation]
     best_accuracy = -1.0
     best_epoch = -1
-    best_path = out_dir / CHECKPOINT_NAME
+    best_path = out_dir / checkpoint_name
     started = time.monotonic()
     bar = tqdm(total=total_steps, desc="lt train", unit="batch", disable=not progress)
     history: list[dict[str, float]] = []
@@ -259,8 +256,7 @@ def train(
             source = _pad(sources)
             gold = _pad(targets)
             previous = torch.cat([torch.full((len(chunk), 1), bos), gold[:, :-1]], dim=1)
-            previous = previous.masked_fill(previous == 0, 0)
-            logits = model(source, previous)
+            logits = model(source, previous, needs_before(gold, deltas))
             loss = loss_function(logits.reshape(-1, logits.shape[-1]), gold.reshape(-1))
             optimizer.zero_grad()
             loss.backward()
@@ -272,7 +268,10 @@ def train(
             bar.set_postfix(epoch=epoch + 1, loss=f"{loss.item():.4f}",
                             best_val=f"{max(best_accuracy, 0):.3f}")
         decoded = decode_batch(model, source_vocabulary, target, validation_utterances)
-        correct = sum(tokens == gold for (tokens, _), gold in zip(decoded, validation_targets))
+        correct = sum(
+            tokens == gold
+            for (tokens, _), gold in zip(decoded, validation_targets, strict=True)
+        )
         accuracy = correct / max(1, len(validation_targets))
         history.append({"epoch": epoch + 1, "loss": epoch_loss / len(pairs),
                         "validation_exact": accuracy})

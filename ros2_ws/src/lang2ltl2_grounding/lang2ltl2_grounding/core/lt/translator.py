@@ -13,13 +13,20 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import torch
-
 from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import prefix_to_infix
+
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
-from lang2ltl2_grounding.core.lt.model import BOS, ModelConfig, Seq2Seq, Vocabulary
+from lang2ltl2_grounding.core.lt.model import (
+    BOS,
+    ModelConfig,
+    Seq2Seq,
+    StepDecoder,
+    Vocabulary,
+    need_deltas,
+)
 from lang2ltl2_grounding.core.lt.train import CHECKPOINT_NAME, _pad, default_model_dir
 from lang2ltl2_grounding.core.types import Translation
 
@@ -119,6 +126,7 @@ class EmbeddedTranslator:
                 "repository or run 'lang2ltl2 lt train'"
             ) from error
         self.model.eval()
+        self._deltas = need_deltas(self.target_vocabulary)
         self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
         self.path = path
         self.min_confidence = min_confidence
@@ -127,15 +135,7 @@ class EmbeddedTranslator:
         allowed = [frozenset(symbols_in_order(tokens)) for tokens in token_lists]
         source = _pad([self.source_vocabulary.encode(tokens) for tokens in token_lists])
         with torch.inference_mode():
-            memory, mask, state = self.model.encode(source)
-            holder = {"state": state}
-
-            def step(previous: torch.Tensor) -> torch.Tensor:
-                logits, holder["state"] = self.model.decode(
-                    previous.unsqueeze(1), holder["state"], memory, mask
-                )
-                return logits[:, 0]
-
+            step = StepDecoder(self.model, source, self._deltas)
             decoded = greedy_decode(
                 step, self.target_vocabulary.tokens, self.target_vocabulary.index[BOS], allowed
             )
@@ -182,7 +182,7 @@ class EmbeddedTranslator:
         for start in range(0, len(valid), batch_size):
             chunk = valid[start: start + batch_size]
             decoded = self._decode([tokens for _, tokens in chunk])
-            for (index, _), (prefix, confidence) in zip(chunk, decoded):
+            for (index, _), (prefix, confidence) in zip(chunk, decoded, strict=True):
                 try:
                     results[index] = self._finish(lifted_commands[index], prefix, confidence)
                 except TranslationError as error:

@@ -39,9 +39,12 @@ SpatialReferenceRecognizer = EmbeddedSpatialReferenceRecognizer | RemoteSpatialR
 
 
 def make_recognizer(backend: str = "embedded", **options: Any) -> SpatialReferenceRecognizer:
-    """Return a recognizer: ``"embedded"`` (options ``model_path``, ``threads``) or
-    ``"remote"`` (``base_url``, ``model``, ``api_key_env``, ``timeout_s``, ``max_retries``,
-    ``backoff_s``). Options that belong to the other backend are ignored."""
+    """Return a recognizer: ``"embedded"`` or ``"remote"``.
+
+    Embedded options: ``model_path``, ``threads``; remote options: ``base_url``, ``model``,
+    ``api_key_env``, ``timeout_s``, ``max_retries``, ``backoff_s``. Options that belong to the
+    other backend are ignored.
+    """
     if backend == "embedded":
         allowed = {"model_path", "threads", "tagger"}
         return EmbeddedSpatialReferenceRecognizer(

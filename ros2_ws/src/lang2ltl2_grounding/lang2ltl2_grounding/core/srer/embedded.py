@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+from collections.abc import Sequence
 from pathlib import Path
 
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
@@ -24,6 +25,7 @@ class EmbeddedSpatialReferenceRecognizer:
         model_path: the tagger file; default: the committed model.
         tagger: an already loaded tagger (overrides ``model_path``).
         threads: torch CPU threads for inference (1: the embedded backend shares the CPU).
+
     """
 
     def __init__(
@@ -43,12 +45,22 @@ class EmbeddedSpatialReferenceRecognizer:
 
     def find_expressions(self, command: str) -> list[tuple[int, int]]:
         """Return the character spans (start, end) of the REs of an already validated command."""
-        tokens = tokenize(command)
-        if not tokens:
-            return []
-        with self._lock:
-            spans = self.tagger.predict_spans([[token.text for token in tokens]])[0]
-        return [(tokens[start].start, tokens[end - 1].end) for start, end in spans]
+        return self.find_expressions_many([command])[0]
+
+    def find_expressions_many(
+        self, commands: Sequence[str], batch_size: int = 128
+    ) -> list[list[tuple[int, int]]]:
+        """Return :meth:`find_expressions` of each command, tagging them in batches."""
+        tokenized = [tokenize(command) for command in commands]
+        results: list[list[tuple[int, int]]] = []
+        for offset in range(0, len(tokenized), batch_size):
+            batch = tokenized[offset: offset + batch_size]
+            with self._lock:
+                spans = self.tagger.predict_spans([[t.text for t in tokens] for tokens in batch])
+            for tokens, found in zip(batch, spans, strict=True):
+                results.append([(tokens[s].start, tokens[e - 1].end) for s, e in found]
+                               if tokens else [])
+        return results
 
     def recognize(self, command: str) -> LiftedCommand:
         """Return the lifted command and one spatial predicate per symbol.

@@ -87,7 +87,8 @@ def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
             symbol = LIFTED_SYMBOLS[len(symbols)]
             symbols[key] = symbol
             parsed = parse_expression(expression)
-            if parsed.relation and (not parsed.figure or parsed.figure.lower() in ("the", "a", "an")):
+            no_figure = not parsed.figure or parsed.figure.lower() in ("the", "a", "an")
+            if parsed.relation and no_figure:
                 raise UnsupportedCommandError(
                     f"{expression!r} says where ({parsed.relation} {' and '.join(parsed.grounds)})"
                     " but not what to find there; name the landmark, e.g. 'the car "

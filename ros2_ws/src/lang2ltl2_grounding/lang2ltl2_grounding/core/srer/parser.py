@@ -7,10 +7,15 @@ The words before it are the figure, the words after it the ground; for "between"
 words are split at an "and" into two grounds. Leading articles ("the", "a", "an") are dropped
 from figure and grounds. An RE with no relation phrasing names a landmark directly: its figure
 is the whole expression.
+
+Phrasings outside the lexicon of the shape "<to|on|at|in> the <one or two lower-case words>
+[side] <of|from>" ("on the far flank of") are taken as a relation too and kept as written;
+SPG maps such a phrase to the most similar known relation by embedding similarity.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -27,7 +32,9 @@ _PHRASE_TOKENS: tuple[tuple[tuple[str, ...], str], ...] = tuple(
         key=lambda item: -len(item[0]),
     )
 )
-_MAX_PHRASE = max(len(tokens) for tokens, _ in _PHRASE_TOKENS)
+_GENERIC_PREPOSITIONS = frozenset({"to", "on", "at", "in"})
+_GENERIC_END = frozenset({"of", "from"})
+_LOWER_WORD = re.compile(r"^[a-z]+$")
 
 
 @dataclass(frozen=True)
@@ -87,7 +94,28 @@ def parse_expression(expression: str, words: Sequence[str] | None = None) -> Par
             return ParsedExpression(
                 relation, _strip_articles(figure.split()), (_strip_articles(_join(rest).split()),)
             )
+    generic = _generic_relation(original)
+    if generic is not None:
+        return generic
     return ParsedExpression("", " ".join(expression.split()), ())
+
+
+def _generic_relation(words: Sequence[str]) -> ParsedExpression | None:
+    """Return the parse for an unlisted "on the far flank of"-shaped relation, if any."""
+    for start in range(1, len(words) - 3):
+        if words[start] not in _GENERIC_PREPOSITIONS or words[start + 1] != "the":
+            continue
+        for middle in (1, 2, 3):
+            end = start + 2 + middle  # index of "of" / "from"
+            if end >= len(words) - 1 or words[end] not in _GENERIC_END:
+                continue
+            inner = words[start + 2:end]
+            if all(_LOWER_WORD.match(word) for word in inner):
+                relation = " ".join(words[start:end + 1])
+                figure = _strip_articles(_join(words[:start]).split())
+                ground = _strip_articles(_join(words[end + 1:]).split())
+                return ParsedExpression(relation, figure, (ground,))
+    return None
 
 
 def _join(words: Sequence[str]) -> str:

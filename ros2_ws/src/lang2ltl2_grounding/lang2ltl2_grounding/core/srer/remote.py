@@ -74,6 +74,7 @@ class RemoteSpatialReferenceRecognizer:
         api_key_env: environment variable holding the key.
         timeout_s, max_retries, backoff_s: the HTTP policy.
         client: a ready client (tests inject one with a fake transport).
+
     """
 
     def __init__(

@@ -95,6 +95,15 @@ _ARTICLE_CONTEXT = frozenset({"single", "finite"})
 _PREFIXES = ("please ", "robot, ", "hey robot, ", "can you ", "i want you to ", "now ",
              "ok, ", "spot, ", "could you ", "you should ")
 _SUFFIXES = (".", "!", " please", ".", " now", "?")
+_STREET_ABBREVIATIONS = (("Street", "St"), ("Avenue", "Ave"), ("Boulevard", "Blvd"),
+                         ("Road", "Rd"), ("Drive", "Dr"))
+# Motion verbs swapped in for "go to" / "visit" now and then, so unseen verbs do not hide REs.
+_MOTION_VERBS = (
+    "fly to", "walk to", "drive to", "run to", "head to", "navigate to", "move to",
+    "proceed to", "travel to", "get to", "go over to", "make your way to", "hurry to",
+    "roll to", "stroll to", "swing by", "stop at", "approach", "reach", "find", "check out",
+    "inspect", "patrol", "explore", "search", "go near", "come to", "return to",
+)
 #: Longer commands are drawn again (joined utterances can get very long).
 MAX_TOKENS = 70
 
@@ -183,12 +192,14 @@ class SyntheticGenerator:
         kinds: kinds of place ("supermarket", "thai restaurant").
         objects: image-object nouns ("car", "bench").
         seed: random seed.
+
     """
 
     def __init__(self, utterances: Sequence[str], names: Sequence[str], kinds: Sequence[str],
-                 objects: Sequence[str], seed: int = 0) -> None:
+                 objects: Sequence[str], seed: int = 0, streets: Sequence[str] = ()) -> None:
         self.utterances = list(utterances)
         self.names = list(names)
+        self.streets = list(streets)
         self.kinds = list(kinds)
         self.objects = list(objects)
         self.random = random.Random(seed)
@@ -204,21 +215,48 @@ class SyntheticGenerator:
         train_utterances, held_utterances = split_utterances(load_lifted_utterances(data_dir))
         cities = load_cities(data_dir)
         held = part == "held_out"
-        names, kinds = [], set(_PLACE_KINDS)
+        names, kinds, streets = [], set(_PLACE_KINDS), set()
         for city, landmarks in cities.items():
             if (city in HELD_OUT_CITIES) != held:
                 continue
             for name, tags in landmarks.items():
                 names.append(name)
                 kinds.update(_kind_phrases(tags))
+                street = tags.get("addr:street", "")
+                if street and " and " not in street:
+                    streets.add(street)
         objects = [o for o in _OBJECTS if (o in HELD_OUT_OBJECTS) == held]
         if held:
             objects += [o for o in _OBJECTS if o not in HELD_OUT_OBJECTS][:10]
         utterances = held_utterances if held else train_utterances
-        return cls(utterances, sorted(set(names)), sorted(kinds), objects, seed)
+        return cls(utterances, sorted(set(names)), sorted(kinds), objects, seed, sorted(streets))
 
     # -- referring expressions ---------------------------------------------------------------
+    def _street(self) -> str:
+        street = self.random.choice(self.streets)
+        if self.random.random() < 0.6:
+            for long, short in _STREET_ABBREVIATIONS:
+                street = re.sub(rf"\b{long}\b", short, street)
+        return street
+
+    def _composed_name(self) -> str:
+        """Return a name of the shapes OSM names often have: intersections, "X - Y", "X's"."""
+        roll = self.random.random()
+        if self.streets and roll < 0.5:
+            first, second = self._street(), self._street()
+            joint = self.random.choice((" @ ", " & ", " and ", " at ", " / "))
+            if joint == " and " and self.random.random() < 0.5:
+                first = re.sub(r"\s+\S+$", "", first)
+                second = re.sub(r"\s+\S+$", "", second) + " Streets"
+            return first + joint + second
+        if roll < 0.75:
+            return f"{self.random.choice(self.names)} - {self.random.choice(self.names)}"
+        owner = self.random.choice(self.names).split()[0]
+        return f"{owner}'s {self.random.choice(self.kinds).title()}"
+
     def _name(self) -> str:
+        if self.random.random() < 0.2:
+            return self._composed_name()
         name = self.random.choice(self.names)
         if self.random.random() < 0.12 and not name.lower().startswith("the "):
             name = "the " + name
@@ -281,7 +319,7 @@ class SyntheticGenerator:
         free = [s for s in LIFTED_SYMBOLS if s not in used]
         if len(needed) > len(free):
             return first
-        mapping = dict(zip(needed, free))
+        mapping = dict(zip(needed, free, strict=False))
         tokens = _split_words(second)
         renamed = "".join(
             mapping.get(token, token) if _is_symbol_token(tokens, i, set(needed)) else token
@@ -299,6 +337,9 @@ class SyntheticGenerator:
     def _draw(self) -> Example:
         """Return one synthetic command of any length."""
         lifted = self._lifted()
+        if self.random.random() < 0.3:
+            lifted = re.sub(r"\b(go to|visit)\b",
+                            lambda _: self.random.choice(_MOTION_VERBS), lifted)
         roll = self.random.random()
         if roll < 0.1:
             lifted = self.random.choice(_PREFIXES) + lifted

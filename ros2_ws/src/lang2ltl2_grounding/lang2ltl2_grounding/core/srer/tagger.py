@@ -67,6 +67,7 @@ class SpanTagger:
         network: a :class:`~lang2ltl2_grounding.core.srer.network.TaggerNetwork`.
         vocabulary: lower-cased words; index 0 is padding and 1 unknown.
         config: the network's constructor arguments and the n-gram bucket count.
+
     """
 
     def __init__(self, network: Any, vocabulary: Sequence[str], config: dict[str, Any]) -> None:
@@ -136,7 +137,8 @@ class SpanTagger:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         state = {key: value.detach().clone() for key, value in self.network.state_dict().items()}
-        torch.save({"config": self.config, "vocabulary": self.vocabulary, "state_dict": state}, path)
+        saved = {"config": self.config, "vocabulary": self.vocabulary, "state_dict": state}
+        torch.save(saved, path)
         checksum = sha256_of(path)
         path.with_name(path.name + ".sha256").write_text(f"{checksum}  {path.name}\n",
                                                           encoding="utf-8")

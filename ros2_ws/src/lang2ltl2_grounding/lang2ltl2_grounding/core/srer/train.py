@@ -48,7 +48,7 @@ def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 
     for offset in range(0, len(examples), batch_size):
         batch = examples[offset: offset + batch_size]
         predictions = tagger.predict_spans([list(e.tokens) for e in batch])
-        for example, predicted in zip(batch, predictions):
+        for example, predicted in zip(batch, predictions, strict=True):
             gold = set(map(tuple, example.spans))
             found = set(predicted)
             exact += gold == found

@@ -1,0 +1,88 @@
+"""LT dataset: loading, fixed splits without utterance leakage, augmentation on train only."""
+
+from __future__ import annotations
+
+import csv
+
+import pytest
+from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, prefix_to_infix
+from lang2ltl2_grounding.core.lt.dataset import (
+    HELD_OUT_FORMULAS,
+    SEEDS,
+    SYMBOLS,
+    augment,
+    default_data_dir,
+    formula_split,
+    load_dataset,
+    symbols_in_order,
+    tokenize,
+    utterance_split,
+)
+
+
+@pytest.fixture(scope="module")
+def examples():  # noqa: ANN201
+    return load_dataset()
+
+
+def test_dataset_loads_all_rows_and_patterns(examples) -> None:  # noqa: ANN001
+    assert len(examples) == 1156
+    assert len({e.pattern for e in examples}) == 15
+    assert len({e.utterance for e in examples}) == 1087
+
+
+def test_infix_matches_the_pattern_templates(examples) -> None:  # noqa: ANN001
+    with (default_data_dir() / "pattern_templates.csv").open(newline="") as handle:
+        templates = {(r["pattern_type"], int(r["nprops"])): r["ltl_prefix"]
+                     for r in csv.DictReader(handle)}
+    for example in examples[::23]:
+        template = prefix_to_infix(templates[(example.pattern, example.nprops)])
+        assert are_equivalent(example.infix, template), example
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_utterance_split_has_no_leakage(examples, seed: int) -> None:  # noqa: ANN001
+    split = utterance_split(examples, seed)
+    train = {e.utterance for e in split.train}
+    validation = {e.utterance for e in split.validation}
+    test = {e.utterance for e in split.test}
+    assert not train & test and not train & validation and not validation & test
+    assert len(split.train) + len(split.validation) + len(split.test) == len(examples)
+    assert 0.09 < len(test) / 1087 < 0.11
+    assert utterance_split(examples, seed).test == split.test  # fixed
+
+
+def test_seeds_give_different_splits(examples) -> None:  # noqa: ANN001
+    assert utterance_split(examples, 0).test != utterance_split(examples, 1).test
+
+
+def test_formula_split_holds_out_whole_formulas(examples) -> None:  # noqa: ANN001
+    split = formula_split(examples)
+    held = {(e.pattern, e.nprops) for e in split.test}
+    assert held == set(HELD_OUT_FORMULAS)
+    assert not any((e.pattern, e.nprops) in HELD_OUT_FORMULAS for e in split.train)
+    assert not {e.utterance for e in split.train} & {e.utterance for e in split.test}
+
+
+def test_tokenize_normalizes() -> None:
+    assert tokenize("Don't go to A, visit B 3 times!") == [
+        "do", "not", "go", "to", "a", "visit", "b", "three", "times"]
+    assert symbols_in_order(tokenize("go to c then a, then c")) == ["c", "a"]
+
+
+def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # noqa: ANN001
+    split = utterance_split(examples, 0)
+    pairs = augment(split.train, seed=3, compositions=300)
+    test_utterances = {e.utterance for e in split.test}
+    compositions = 0
+    for text, prefix in pairs:
+        assert text not in test_utterances
+        formula = prefix_to_infix(list(prefix))
+        used = set(atomic_propositions(formula))
+        assert used <= set(SYMBOLS)
+        assert used <= set(symbols_in_order(tokenize(text))), (text, formula)
+        if prefix[0] == "&" and len(prefix) > 5 and any(
+                conj in text for conj in ("and also", "; also", "while")):
+            compositions += 1
+    assert compositions > 20
+    assert augment(split.train, seed=3, compositions=300) == pairs  # seeded

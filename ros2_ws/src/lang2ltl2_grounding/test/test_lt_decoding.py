@@ -1,0 +1,73 @@
+"""Constrained decoding: any logits give one well-formed formula over the allowed symbols."""
+
+from __future__ import annotations
+
+import torch
+from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from lang2ltl2_grounding.core.lt.decoding import can_finish, greedy_decode, token_mask
+from lang2ltl2_grounding.core.lt.model import target_vocabulary
+
+VOCABULARY = target_vocabulary()
+BOS = VOCABULARY.index["<bos>"]
+
+
+def _random_step(seed: int, batch: int, scale: float):  # noqa: ANN202
+    generator = torch.Generator().manual_seed(seed)
+
+    def step(previous: torch.Tensor) -> torch.Tensor:
+        assert previous.shape == (batch,)
+        return torch.randn(batch, len(VOCABULARY), generator=generator) * scale
+
+    return step
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    symbol_sets=st.lists(
+        st.sets(st.sampled_from(["a", "b", "c", "d", "h"]), min_size=1), min_size=1,
+        max_size=4),
+    scale=st.sampled_from([0.1, 1.0, 10.0, 100.0]),
+    max_length=st.integers(9, 60),
+)
+def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
+        seed, symbol_sets, scale, max_length) -> None:
+    allowed = [frozenset(s) for s in symbol_sets]
+    decoded = greedy_decode(_random_step(seed, len(allowed), scale), VOCABULARY.tokens, BOS,
+                            allowed, max_length=max_length)
+    assert len(decoded) == len(allowed)
+    for row, symbols in zip(decoded, allowed, strict=True):
+        assert 1 <= len(row.tokens) <= max_length
+        formula = prefix_to_infix(list(row.tokens))  # raises unless exactly one formula
+        assert set(atomic_propositions(formula)) == set(symbols)
+        assert 0.0 <= row.confidence <= 1.0
+
+
+def test_logits_favoring_padding_still_decode() -> None:
+    def step(previous: torch.Tensor) -> torch.Tensor:
+        logits = torch.full((1, len(VOCABULARY)), -50.0)
+        logits[:, 0] = 50.0  # padding, never allowed
+        logits[:, VOCABULARY.index["&"]] = 10.0  # binary forever, until the budget forces leaves
+        return logits
+
+    (row,) = greedy_decode(step, VOCABULARY.tokens, BOS, [frozenset({"a", "b"})], max_length=20)
+    assert len(row.tokens) <= 20
+    assert set(atomic_propositions(prefix_to_infix(list(row.tokens)))) == {"a", "b"}
+
+
+def test_can_finish() -> None:
+    assert can_finish(0, 0, 0)
+    assert not can_finish(0, 1, 10)
+    assert can_finish(1, 1, 1)
+    assert not can_finish(1, 3, 4)  # needs & & x y z = 5 tokens
+    assert can_finish(1, 3, 5)
+
+
+def test_token_mask_forbids_finishing_without_every_symbol() -> None:
+    mask = dict(zip(VOCABULARY.tokens, token_mask(
+        VOCABULARY.tokens, need=1, missing={"a", "b"}, allowed_symbols={"a", "b"},
+        remaining=10), strict=True))
+    assert not mask["a"] and not mask["b"] and mask["&"] and not mask["c"]
+    assert not mask["<pad>"] and not mask["<bos>"]

@@ -1,0 +1,111 @@
+"""The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI, latency sanity.
+
+A regression of the model, the decoder or the dataset code fails here.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+from apmdp_planner.core.ltl import are_equivalent
+from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
+from lang2ltl2_grounding.core.lt.dataset import load_dataset, utterance_split
+from lang2ltl2_grounding.core.lt.evaluate import evaluate, load_new_phrasings
+from lang2ltl2_grounding.core.lt.train import default_model_dir
+from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
+from lang2ltl2_grounding.core.types import Translation
+
+#: Floors the shipped model must keep (the model card gives the measured values).
+UTTERANCE_TEST_FLOOR = 0.995
+NEW_PHRASINGS_FLOOR = 0.95
+
+
+@pytest.fixture(scope="module")
+def translator() -> EmbeddedTranslator:
+    return EmbeddedTranslator()
+
+
+def test_utterance_split_seed0_test_accuracy(translator: EmbeddedTranslator) -> None:
+    test = utterance_split(load_dataset(), 0).test
+    result = evaluate("utterance seed 0 test", translator.translate_batch, test)
+    assert result.total == len(test) > 100
+    assert result.accuracy >= UTTERANCE_TEST_FLOOR, result.failures
+
+
+def test_new_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
+    new = load_new_phrasings()
+    result = evaluate("new phrasings", translator.translate_batch, new)
+    assert result.total >= 60
+    assert result.accuracy >= NEW_PHRASINGS_FLOOR, result.failures
+
+
+@pytest.mark.parametrize(("command", "expected"), [
+    ("go to a and then b, and always avoid c", "F(a & F b) & G !c"),
+    ("Go to A and then B, and always avoid C.", "F(a & F b) & G !c"),
+    ("visit a, only then go to b, and always avoid c", "(!b U a) & F b & G !c"),
+])
+def test_headline_commands(translator: EmbeddedTranslator, command: str, expected: str) -> None:
+    result = translator.translate(command)
+    assert are_equivalent(result.lifted_ltl, expected), result
+    assert 0.5 <= result.confidence <= 1.0
+
+
+@pytest.mark.parametrize("command", ["", "   ", "fly to the moon", "hello there, robot"])
+def test_commands_without_symbols_are_refused(translator: EmbeddedTranslator,
+                                              command: str) -> None:
+    with pytest.raises(TranslationError, match="empty|no lifted symbol"):
+        translator.translate(command)
+
+
+def test_batch_keeps_order_and_errors(translator: EmbeddedTranslator) -> None:
+    commands = ["visit a", "", "always avoid b", "no symbols here"]
+    results = translator.translate_batch(commands)
+    assert [type(r) for r in results] == [Translation, TranslationError, Translation,
+                                          TranslationError]
+    assert are_equivalent(results[0].lifted_ltl, "F a")
+    assert are_equivalent(results[2].lifted_ltl, "G !b")
+
+
+def test_missing_and_corrupt_weights_raise_model_file_error(tmp_path: Path) -> None:
+    with pytest.raises(ModelFileError, match=str(tmp_path)):
+        EmbeddedTranslator(tmp_path)
+    shutil.copy(default_model_dir() / "lt_model.pt", tmp_path / "lt_model.pt")
+    with pytest.raises(ModelFileError, match="checksum file"):
+        EmbeddedTranslator(tmp_path)
+    shutil.copy(default_model_dir() / "lt_model.pt.sha256", tmp_path / "lt_model.pt.sha256")
+    EmbeddedTranslator(tmp_path)  # an intact copy loads
+    data = bytearray((tmp_path / "lt_model.pt").read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    (tmp_path / "lt_model.pt").write_bytes(bytes(data))
+    with pytest.raises(ModelFileError, match="do not match"):
+        EmbeddedTranslator(tmp_path)
+
+
+def test_unknown_backend() -> None:
+    with pytest.raises(TranslationError, match="unknown LT backend"):
+        make_translator("telepathy")
+
+
+def test_cli_single_and_batch(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                              monkeypatch: pytest.MonkeyPatch) -> None:
+    from lang2ltl2_grounding import lt_cli
+
+    assert lt_cli.main(["translate", "go to a and then b, and always avoid c", "--json"]) == 0
+    answer = json.loads(capsys.readouterr().out)
+    assert are_equivalent(answer["lifted_ltl"], "F(a & F b) & G !c")
+    batch = tmp_path / "commands.txt"
+    batch.write_text("visit a\n\nalways avoid b\ngibberish\n", encoding="utf-8")
+    assert lt_cli.main(["translate", "--batch", str(batch)]) == 0
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [("lifted_ltl" in line, "error" in line) for line in lines] == [
+        (True, False), (False, True), (True, False), (False, True)]
+    monkeypatch.setattr(sys, "stdin", io.StringIO("keep visiting a\n"))
+    assert lt_cli.main(["translate", "--batch", "-"]) == 0
+    (line,) = capsys.readouterr().out.splitlines()
+    assert are_equivalent(json.loads(line)["lifted_ltl"], "G F a")
+    assert lt_cli.main(["translate", "no symbols"]) == 1

@@ -1,0 +1,116 @@
+"""The spg node: errors before the map, relation checks after the latched map arrives."""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+# The network rule: a domain of this run's own, loopback only, set before rclpy is imported.
+os.environ["ROS_DOMAIN_ID"] = os.environ.get(
+    "LANG2LTL2_TEST_DOMAIN_ID", str(1 + os.getpid() % 100))
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(
+    Path(__file__).resolve().parents[4] / "config" / "fastdds_loopback.xml")
+DOMAIN_ID = int(os.environ["ROS_DOMAIN_ID"])
+
+import rclpy  # noqa: E402
+from geometry_msgs.msg import Point  # noqa: E402
+from lang2ltl2_grounding.nodes.spg_node import SpgNode  # noqa: E402
+from lang2ltl2_msgs.msg import CandidateList, LandmarkCandidate  # noqa: E402
+from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg  # noqa: E402
+from lang2ltl2_msgs.msg import SpatialPredicate as SpatialPredicateMsg  # noqa: E402
+from lang2ltl2_msgs.srv import GroundSpatialPredicate  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from semantic_map.conversions import map_to_msg  # noqa: E402
+from semantic_map.core.model import Landmark, SemanticMap, Waypoint  # noqa: E402
+from semantic_map.qos import MAP_QOS  # noqa: E402
+
+
+def _map() -> SemanticMap:
+    landmarks = {
+        "bakery": Landmark("bakery", "Bakery", {"shop": "bakery"}, 0.0, 0.0, "w0"),
+        "car_east": Landmark("car_east", "", {}, 10.0, 0.0, "w1"),
+        "car_west": Landmark("car_west", "", {}, -10.0, 0.0, "w2"),
+    }
+    waypoints = {"w0": Waypoint("w0", 0.0, 0.0), "w1": Waypoint("w1", 10.0, 0.0),
+                 "w2": Waypoint("w2", -10.0, 0.0)}
+    return SemanticMap("cars", waypoints, [], landmarks)
+
+
+@pytest.fixture()
+def context() -> Iterator[rclpy.context.Context]:
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx, domain_id=DOMAIN_ID)
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def _call(client, request, timeout: float = 20.0):  # noqa: ANN001, ANN202
+    future = client.call_async(request)
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    assert done.wait(timeout), "no answer from /spg/ground"
+    return future.result()
+
+
+def _request(robot_y: float) -> GroundSpatialPredicate.Request:
+    return GroundSpatialPredicate.Request(
+        predicate=SpatialPredicateMsg(
+            symbol="a", expression="the car to the right of the bakery", relation="right of",
+            figure="car", grounds=["bakery"]),
+        figure_candidates=CandidateList(expression="car", candidates=[
+            LandmarkCandidate(landmark_id="car_west", score=0.9),
+            LandmarkCandidate(landmark_id="car_east", score=0.8)]),
+        ground_candidates=[CandidateList(expression="bakery", candidates=[
+            LandmarkCandidate(landmark_id="bakery", score=0.7)])],
+        robot_position=Point(x=0.0, y=robot_y, z=0.0))
+
+
+def test_spg_node_grounds_after_the_map_arrives(context: rclpy.context.Context) -> None:
+    node = SpgNode(context=context, parameter_overrides=[Parameter("max_distance_m", value=30.0)])
+    helper = rclpy.create_node("spg_test_helper", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    executor.add_node(helper)
+    thread = threading.Thread(target=executor.spin, daemon=True)
+    thread.start()
+    try:
+        client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
+        assert client.wait_for_service(timeout_sec=10.0)
+        answer = _call(client, _request(-20.0))
+        assert not answer.success and "no map received yet" in answer.error
+
+        publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
+        publisher.publish(map_to_msg(_map(), include_images=False))
+        deadline = time.monotonic() + 20.0
+        while node.grounder is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert node.grounder is not None, "the spg node did not receive the latched map"
+        assert node.grounder.max_distance_m == 30.0
+
+        answer = _call(client, _request(-20.0))  # robot south, looking north: right is east
+        assert answer.success, answer.error
+        assert answer.grounding.landmark_id == "car_east"
+        assert answer.grounding.score == pytest.approx(0.8 * 0.7)
+
+        answer = _call(client, _request(20.0))  # robot north, looking south: right is west
+        assert answer.success and answer.grounding.landmark_id == "car_west"
+
+        bad = _request(20.0)
+        bad.figure_candidates.candidates = [LandmarkCandidate(landmark_id="car_east", score=0.9)]
+        answer = _call(client, bad)
+        assert not answer.success and "right of" in answer.error and "'car'" in answer.error
+
+        answer = _call(client, _request(20.0))  # the node still answers
+        assert answer.success
+    finally:
+        executor.shutdown()
+        thread.join(timeout=5)
+        helper.destroy_node()
+        node.destroy_node()
