@@ -194,3 +194,13 @@ def test_core_does_not_import_rclpy():
             "bad = [m for m in sys.modules if m == 'rclpy' or m.endswith('_msgs')]; "
             "sys.exit(1 if bad else 0)")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_replan_refusal_names_what_can_no_longer_be_reached():
+    graph = line_graph()
+    monitor = TaskMonitor("F(cafe & F bank)", graph.labels)
+    for waypoint in ("w0", "w1", "w2"):
+        monitor.step(waypoint)
+    result = plan_task("F(cafe & F bank)", graph, "w2", blocked_edges={("w2", "w3")},
+                       automaton_states=monitor.states)
+    assert not result.feasible and "'bank'" in result.reason and "w2-w3" in result.reason

@@ -250,3 +250,20 @@ def test_every_pattern_over_the_bundled_map_gets_a_plan_or_a_refusal(graph_nodes
             assert replay(formula, graph, list(plan.waypoints), list(plan.cycle)), formula
         else:
             assert plan.reason, formula
+
+
+def test_blocking_every_route_mid_run_aborts_with_the_reason(graph_nodes):
+    _, base, probe = graph_nodes
+    probe.grounded_publisher.publish(grounded("F bank"))
+    assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.RUNNING))
+    for a, b in (("i_1_4", "i_2_4"), ("i_2_3", "i_2_4")):  # every edge into the bank
+        response = probe.call(probe.block_client, SetEdgeBlocked.Request(
+            from_id=a, to_id=b, blocked=True))
+        assert response.success, response.message
+    aborted = lambda: probe.status_where(lambda s: s.state == TaskStatus.ABORTED)  # noqa: E731
+    assert wait_for(lambda: aborted() is not None)
+    assert "blocked" in aborted().message and "'bank'" in aborted().message
+    assert base._at != "i_2_4" and not base._route
+    response = probe.call(probe.block_client, SetEdgeBlocked.Request(
+        from_id="i_0_0", to_id="i_2_4", blocked=True))
+    assert not response.success and "no edge" in response.message

@@ -37,7 +37,9 @@ def _template_formulas(max_props: int) -> list[str]:
             for row in rows]
 
 
-TEMPLATE_FORMULAS = _template_formulas(3)
+TEMPLATE_FORMULAS = _template_formulas(3) + [
+    "G F cafe & G F bank & G !lm_7_eleven", "G F cafe & G F lm_7_eleven & G !bank",
+    "G F cafe & G F bank & G F lm_7_eleven"]
 
 
 def _formulas() -> st.SearchStrategy[str]:
@@ -139,9 +141,13 @@ def test_plans_are_accepted_optimal_and_refusals_are_true(case, formula):
             assert result.cost == pytest.approx(finite)
     else:
         assert finite == math.inf, f"a finite plan of cost {finite} exists, got a lasso"
-        assert lasso <= result.cost + 1e-9 or len(result.waypoints) - 1 > MAX_PREFIX \
-            or len(result.cycle) > MAX_CYCLE, "the exhaustive search missed the planner's lasso"
+        within_bounds = len(result.waypoints) - 1 <= MAX_PREFIX and len(result.cycle) <= MAX_CYCLE
+        assert lasso <= result.cost + 1e-9 or not within_bounds, "the search missed the lasso"
         assert result.cost <= bound + 1e-9, f"exhaustive lasso bound {bound} < {result.cost}"
+        if ltl.patrol_parts(formula) is not None:  # patrols are solved exactly
+            assert result.cost <= lasso + 1e-9, f"exhaustive lasso {lasso} < {result.cost}"
+            if within_bounds:
+                assert result.cost == pytest.approx(lasso)
 
 
 @settings(max_examples=25, deadline=None)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import torch
-from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
+from apmdp_planner.core.ltl import PREFIX_ARITY, atomic_propositions, prefix_to_infix
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from lang2ltl2_grounding.core.lt.decoding import can_finish, greedy_decode, token_mask
@@ -40,8 +40,10 @@ def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
     assert len(decoded) == len(allowed)
     for row, symbols in zip(decoded, allowed, strict=True):
         assert 1 <= len(row.tokens) <= max_length
-        formula = prefix_to_infix(list(row.tokens))  # raises unless exactly one formula
-        assert set(atomic_propositions(formula)) == set(symbols)
+        prefix_to_infix(list(row.tokens))  # raises unless exactly one formula
+        # Token level: Spot may simplify a symbol away (b W (a -> a) is true).
+        assert {t for t in row.tokens if t in "abcdh"} == set(symbols)
+        assert all(t in PREFIX_ARITY or t in symbols for t in row.tokens)
         assert 0.0 <= row.confidence <= 1.0
 
 

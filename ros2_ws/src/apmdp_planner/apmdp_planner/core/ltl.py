@@ -363,13 +363,13 @@ def patrol_parts(formula: str) -> tuple[list[str], list[str]] | None:
         if part[0] != "G":
             return None
         body = part[1]
-        if body[0] == "F" and body[1][0] == "ap":
-            visit.append(body[1][1])
-            continue
-        negations = list(body[1:]) if body[0] == "And" else [body]
-        if not all(item[0] == "Not" and item[1][0] == "ap" for item in negations):
-            return None
-        avoid.extend(item[1][1] for item in negations)
+        for item in list(body[1:]) if body[0] == "And" else [body]:
+            if item[0] == "F" and item[1][0] == "ap":
+                visit.append(item[1][1])
+            elif item[0] == "Not" and item[1][0] == "ap":
+                avoid.append(item[1][1])
+            else:
+                return None
     if not visit:
         return None
     return sorted(set(visit)), sorted(set(avoid))

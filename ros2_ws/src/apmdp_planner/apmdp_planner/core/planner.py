@@ -29,7 +29,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from apmdp_planner.core import ltl
+from apmdp_planner.core import ltl as ltl_adapter
 from apmdp_planner.core.errors import FormulaError, PlannerError
 
 __all__ = [
@@ -250,7 +250,7 @@ class PlanResult:
 class AutomatonTables:
     """Numpy views of one formula's Büchi automaton plus per-letter analyses (cached)."""
 
-    def __init__(self, automaton: ltl.BuchiAutomaton) -> None:
+    def __init__(self, automaton: ltl_adapter.BuchiAutomaton) -> None:
         self.automaton = automaton
         self.num_states = automaton.num_states
         self.edge_sources = np.array(automaton.sources, dtype=np.int64)
@@ -259,6 +259,7 @@ class AutomatonTables:
         self.accepting[list(automaton.accepting)] = True
         self._fires: dict[int, np.ndarray] = {}
         self._stop: dict[int, np.ndarray] = {}
+        self._successors: dict[int, list[frozenset[int]]] = {}
 
     def fires(self, letter: int) -> np.ndarray:
         """Return a bool per automaton edge: can it be taken on ``letter``."""
@@ -287,8 +288,17 @@ class AutomatonTables:
 
     def step(self, states: frozenset[int], letter: int) -> frozenset[int]:
         """Return the states reached from ``states`` on ``letter``."""
-        mask = self.fires(letter) & np.isin(self.edge_sources, list(states))
-        return frozenset(int(q) for q in self.edge_targets[mask])
+        table = self._successors.get(letter)
+        if table is None:
+            found: list[set[int]] = [set() for _ in range(self.num_states)]
+            mask = self.fires(letter)
+            for source, target in zip(self.edge_sources[mask].tolist(),
+                                      self.edge_targets[mask].tolist(), strict=True):
+                found[source].add(target)
+            table = self._successors[letter] = [frozenset(item) for item in found]
+        if len(states) == 1:
+            return table[next(iter(states))]
+        return frozenset().union(*(table[q] for q in states))
 
 
 def _reaches_accepting_cycle(
@@ -323,7 +333,7 @@ def _reaches_accepting_cycle(
 @lru_cache(maxsize=256)
 def automaton_tables(formula: str) -> AutomatonTables:
     """Return the cached automaton tables of a formula (one Spot translation per formula)."""
-    return AutomatonTables(ltl.buchi_automaton(formula))
+    return AutomatonTables(ltl_adapter.buchi_automaton(formula))
 
 
 @dataclass
@@ -391,11 +401,11 @@ def _search(
     if best is not None or len(graph_lengths) == 0:
         return best  # a task that can be finished is finished: finite plans come first
 
-    patrol = ltl.patrol_parts(tables.automaton.formula)
+    patrol = ltl_adapter.patrol_parts(tables.automaton.formula)
     if patrol is not None:
         solved = _patrol_search(graph, start, blocked, *patrol)
         if solved is not _NOT_APPLICABLE:
-            return solved  # type: ignore[return-value]
+            return _tidy_lasso(graph, solved)  # type: ignore[arg-type]
 
     accepting_nodes = np.flatnonzero(
         np.isfinite(distance) & np.tile(tables.accepting, len(graph.ids))
@@ -451,9 +461,7 @@ def _search(
             cycle_nodes = back_walk[1:-1] + forward  # entry's successor -> ... p ... -> entry
         best = _Run(best_cost, [n // states for n in path_to(entry)],
                     [n // states for n in cycle_nodes], frozenset({entry % states}))
-    if best is not None and best.cycle:
-        best.waypoints, best.cycle = _shortest_lasso(best.waypoints, best.cycle)
-        best.cost = _walk_length(graph, best.waypoints + best.cycle)
+    best = _tidy_lasso(graph, best)
     return best
 
 
@@ -530,6 +538,14 @@ def _patrol_search(graph: WaypointGraph, start: int, blocked: frozenset[frozense
     return _Run(0.0, prefix, cycle, frozenset())
 
 
+def _tidy_lasso(graph: WaypointGraph, run: _Run | None) -> _Run | None:
+    """Write a lasso in its shortest equivalent form and price it by its edges."""
+    if run is not None and run.cycle:
+        run.waypoints, run.cycle = _shortest_lasso(run.waypoints, run.cycle)
+        run.cost = _walk_length(graph, run.waypoints + run.cycle)
+    return run
+
+
 def _shortest_period(cycle: list[int]) -> list[int]:
     """Return the shortest v with cycle == v repeated (the same infinite word, cheaper to say)."""
     size = len(cycle)
@@ -581,13 +597,14 @@ def _conjunction(parts: list[str]) -> str:
 
 def explain_unsatisfiable(formula: str) -> str:
     """Return a sentence naming the part of an unsatisfiable formula that conflicts."""
-    parts = ltl.conjuncts(formula)
-    core = _minimal_core(parts, lambda subset: not ltl.is_satisfiable(_conjunction(subset)))
+    parts = ltl_adapter.conjuncts(formula)
+    core = _minimal_core(
+        parts, lambda subset: not ltl_adapter.is_satisfiable(_conjunction(subset)))
     if len(core) == 1:
-        return (f"the formula is unsatisfiable: {ltl.display(core[0])!r} can never hold, "
+        return (f"the formula is unsatisfiable: {ltl_adapter.display(core[0])!r} can never hold, "
                 "whatever the robot does; rephrase the command")
     return ("the formula is unsatisfiable: "
-            + " and ".join(repr(ltl.display(part)) for part in core)
+            + " and ".join(repr(ltl_adapter.display(part)) for part in core)
             + " contradict each other (no sequence of places satisfies all of them); "
             "rephrase the command")
 
@@ -611,19 +628,19 @@ def _explain_infeasible(
         if not any(tables.live[q] for q in after_start):
             here = _quote_all(sorted(graph.labels[start])) or "none"
             return (f"the start waypoint {start!r} (landmarks there: {here}) already violates "
-                    f"{ltl.display(formula)!r}: the formula constrains where the robot is now; "
-                    "start elsewhere or rephrase the command")
+                    f"{ltl_adapter.display(formula)!r}: the formula constrains where the robot "
+                    "is now; start elsewhere or rephrase the command")
     reachable = graph.reachable(start, blocked)
-    propositions = ltl.atomic_propositions(formula)
+    propositions = ltl_adapter.atomic_propositions(formula)
     unreachable = [p for p in propositions
                    if not any(p in graph.labels[w] for w in reachable)]
     if unreachable and start_states is None:
-        falsified = ltl.substitute(formula, {p: False for p in unreachable})
-        if not ltl.is_satisfiable(falsified):
+        falsified = ltl_adapter.substitute(formula, {p: False for p in unreachable})
+        if not ltl_adapter.is_satisfiable(falsified):
             needed = _minimal_core(
                 unreachable,
-                lambda subset: not ltl.is_satisfiable(
-                    ltl.substitute(formula, {p: False for p in subset})),
+                lambda subset: not ltl_adapter.is_satisfiable(
+                    ltl_adapter.substitute(formula, {p: False for p in subset})),
             )
             where = "; ".join(
                 f"landmark {p!r} is at waypoint {graph.landmark_waypoints.get(p, '?')!r}"
@@ -631,7 +648,15 @@ def _explain_infeasible(
             return (f"no waypoint reachable from {start!r} has {_quote_all(needed)}{blocked_note}"
                     f": {where}, which no route from {start!r} reaches; connect it or choose "
                     "another landmark")
-    parts = ltl.conjuncts(formula)
+    if unreachable and start_states is not None:
+        # Mid-run: part of the task is done already, so name what cannot be reached any more.
+        where = "; ".join(
+            f"landmark {p!r} is at waypoint {graph.landmark_waypoints.get(p, '?')!r}"
+            for p in unreachable)
+        return (f"no route from waypoint {start!r} completes {ltl_adapter.display(formula)!r}"
+                f"{blocked_note}: no route from {start!r} reaches {_quote_all(unreachable)} "
+                f"any more ({where}); unblock a route or give a new task")
+    parts = ltl_adapter.conjuncts(formula)
 
     def infeasible(subset: list[str]) -> bool:
         tables = automaton_tables(_conjunction(subset))
@@ -639,10 +664,10 @@ def _explain_infeasible(
 
     core = parts if start_states is not None else _minimal_core(parts, infeasible)
     core_formula = _conjunction(core)
-    avoided = ltl.negated_propositions(core_formula)
-    described = " together with ".join(repr(ltl.display(part)) for part in core)
+    avoided = ltl_adapter.negated_propositions(core_formula)
+    described = " together with ".join(repr(ltl_adapter.display(part)) for part in core)
     reason = f"no route from waypoint {start!r} satisfies {described}{blocked_note}"
-    wanted = [p for p in ltl.atomic_propositions(core_formula) if p not in avoided]
+    wanted = [p for p in ltl_adapter.atomic_propositions(core_formula) if p not in avoided]
     cut = _cut_off(graph, start, blocked, avoided, wanted) if avoided else []
     if cut:
         reason += (f": avoiding {_quote_all(avoided)} cuts every route to {_quote_all(cut)} "
@@ -672,14 +697,14 @@ def _cut_off(graph: WaypointGraph, start: str, blocked: frozenset[frozenset[str]
 
 
 def plan_task(
-    ltl_formula: str,
+    ltl: str,
     graph: WaypointGraph,
     start: str,
     blocked_edges: Iterable[Iterable[str]] = frozenset(),
     automaton_states: frozenset[int] | None = None,
     explain: bool = True,
 ) -> PlanResult:
-    """Plan the cheapest run of ``graph`` from ``start`` that satisfies ``ltl_formula``.
+    """Plan the cheapest run of ``graph`` from ``start`` that satisfies the formula ``ltl``.
 
     Returns a feasible PlanResult (finite or lasso, see the module docstring) or a refusal with a
     reason naming the responsible part of the formula: a parse error, a proposition that is not
@@ -689,9 +714,9 @@ def plan_task(
     ``explain=False`` skips the (slower) diagnosis of an infeasible task.
     """
     try:
-        formula = ltl.normalize(ltl_formula)
+        formula = ltl_adapter.normalize(ltl)
     except FormulaError as error:
-        return PlanResult(False, str(error), ltl=ltl_formula)
+        return PlanResult(False, str(error), ltl=ltl)
     if start not in graph.index:
         return PlanResult(False, f"start waypoint {start!r} is not in the map; give one of its "
                                  "waypoint ids", ltl=formula)
@@ -699,13 +724,13 @@ def plan_task(
         blocked = normalize_blocked(blocked_edges)
     except PlannerError as error:
         return PlanResult(False, str(error), ltl=formula)
-    unknown = [p for p in ltl.atomic_propositions(formula) if p not in graph.propositions]
+    unknown = [p for p in ltl_adapter.atomic_propositions(formula) if p not in graph.propositions]
     if unknown:
         names = " and ".join(f"{p!r}" for p in unknown)
         verb = "is not a landmark" if len(unknown) == 1 else "are not landmarks"
         return PlanResult(False, f"{names} {verb} of this map; ground the command against this "
                                  "map's landmark ids", ltl=formula)
-    if not ltl.is_satisfiable(formula):
+    if not ltl_adapter.is_satisfiable(formula):
         return PlanResult(False, explain_unsatisfiable(formula), ltl=formula)
     tables = automaton_tables(formula)
     run = _search(tables, graph, graph.index[start], blocked, automaton_states)
@@ -713,8 +738,15 @@ def plan_task(
         if explain:
             reason = _explain_infeasible(formula, graph, start, blocked, automaton_states)
         else:
-            reason = f"no route from waypoint {start!r} satisfies {ltl.display(formula)!r}"
+            reason = f"no route from waypoint {start!r} satisfies {ltl_adapter.display(formula)!r}"
         return PlanResult(False, reason, ltl=formula)
+    final_states = automaton_states if automaton_states is not None else frozenset(
+        {tables.automaton.initial})
+    letters = graph.letters(tables.automaton.propositions)
+    for position, index in enumerate(run.waypoints):
+        if position or automaton_states is None:
+            final_states = tables.step(final_states, int(letters[index]))
+    run.final_states = final_states
     waypoints = tuple(graph.ids[i] for i in run.waypoints)
     cycle = tuple(graph.ids[i] for i in run.cycle)
     labels = tuple(tuple(sorted(graph.labels[w])) for w in waypoints + cycle)

@@ -53,7 +53,8 @@ def normalize_rows(vectors: np.ndarray) -> np.ndarray:
     if array.ndim == 1:
         array = array[None, :]
     norms = np.linalg.norm(array, axis=1, keepdims=True)
-    return array / np.maximum(norms, 1e-12)
+    normalized: np.ndarray = array / np.maximum(norms, 1e-12)
+    return normalized
 
 
 class SentenceTransformerEmbedder:
@@ -187,8 +188,8 @@ def make_embedder(backend: str = "embedded", **options: Any) -> TextEmbedder:
     """Return an embedder: ``"embedded"`` (all-MiniLM-L6-v2) or ``"remote"``.
 
     Embedded options: ``model_path``, ``device``, ``batch_size``, ``engine``, ``threads``;
-    remote options: ``base_url``, ``model``, ``api_key_env``, ``timeout_s``, ``max_retries``, ``backoff_s``.
-    Other options are ignored.
+    remote options: ``base_url``, ``model``, ``api_key_env``, ``timeout_s``, ``max_retries``,
+    ``backoff_s``. Other options are ignored.
     """
     if backend == "embedded":
         allowed = {"model_path", "device", "batch_size", "engine", "threads"}

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
 from typing import Any
 
 from semantic_map.core.model import SemanticMap
@@ -33,7 +32,7 @@ def build_pipeline(
     from lang2ltl2_grounding.core.embeddings import make_embedder
     from lang2ltl2_grounding.core.lt.translator import make_translator
     from lang2ltl2_grounding.core.reg import LandmarkRanker
-    from lang2ltl2_grounding.core.spg import ground_predicate
+    from lang2ltl2_grounding.core.spg import SpatialPredicateGrounder
     from lang2ltl2_grounding.core.srer import make_recognizer
 
     choice = backends or BackendChoice()
@@ -43,17 +42,8 @@ def build_pipeline(
         recognizer=make_recognizer(choice.srer, **choice.options.get("srer", {})),
         translator=make_translator(choice.lt, **choice.options.get("lt", {})),
         ranker=LandmarkRanker(landmarks, embedder),
-        grounder=partial(
-            _ground, landmarks=landmarks, max_distance_m=max_distance_m,
-            ground_predicate=ground_predicate, embedder=embedder),
+        grounder=SpatialPredicateGrounder(landmarks, embedder, max_distance_m),
         map_name=semantic_map.name,
         top_k=top_k,
     )
 
-
-def _ground(predicate: Any, figure_candidates: Any, ground_candidates: Any, robot_xy: Any,
-            *, landmarks: Any, max_distance_m: float, ground_predicate: Any,
-            embedder: Any) -> Any:
-    return ground_predicate(
-        predicate, figure_candidates, ground_candidates, landmarks, robot_xy,
-        max_distance_m=max_distance_m)

@@ -136,7 +136,8 @@ class LandmarkRanker:
         if not self.landmarks:
             return np.zeros(0, dtype=np.float32)
         query = self.embedder.embed([expression])[0]
-        return np.max(np.stack([view @ query for view in self._views]), axis=0)
+        best: np.ndarray = np.max(np.stack([view @ query for view in self._views]), axis=0)
+        return best
 
     def rank(self, expression: str, top_k: int = DEFAULT_TOP_K) -> list[Candidate]:
         """Return the ``top_k`` landmarks most similar to ``expression``, best first.

@@ -38,6 +38,7 @@ __all__ = [
     "Example",
     "Split",
     "augment",
+    "canonical_symbols",
     "default_data_dir",
     "formula_split",
     "is_consistent",
@@ -145,6 +146,16 @@ def symbols_in_order(tokens: Iterable[str]) -> list[str]:
         if token in SYMBOLS and token not in seen:
             seen.append(token)
     return seen
+
+
+def canonical_symbols(tokens: Sequence[str]) -> dict[str, str]:
+    """Map the symbols of a token sequence, in order of first appearance, to a, b, c, d, h.
+
+    The model only ever sees canonically named symbols ("go to c then a" is fed as "go to a
+    then b"); its output is mapped back with the inverse. Translation is so invariant under
+    renaming by construction, and the permutation augmentation is seen as paraphrase noise.
+    """
+    return {symbol: SYMBOLS[index] for index, symbol in enumerate(symbols_in_order(tokens))}
 
 
 def load_dataset(data_dir: Path | str | None = None) -> list[Example]:

@@ -104,8 +104,9 @@ def greedy_decode(
         probs = torch.softmax(logits.float(), dim=-1)
         masks = []
         for row in range(batch):
-            key = (need[row], frozenset(missing[row]), allowed_symbols[row],
-                   max_length - position)
+            # Far from the length limit the budget cannot matter: cap it so the cache hits.
+            budget = min(max_length - position, need[row] + 2 * len(missing[row]) + 2)
+            key = (need[row], frozenset(missing[row]), allowed_symbols[row], budget)
             mask = mask_cache.get(key)
             if mask is None:
                 mask = torch.tensor(token_mask(target_tokens, key[0], key[1], key[2], key[3]))

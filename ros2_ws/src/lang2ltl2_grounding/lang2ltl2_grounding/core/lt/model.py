@@ -220,24 +220,50 @@ def needs_before(target_ids: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor
 
 
 class StepDecoder:
-    """Adapter from the model to ``decoding.greedy_decode``'s one-step function."""
+    """Adapter from the model to ``decoding.greedy_decode``'s one-step function.
+
+    Runs the decoder one step at a time with ``torch.gru_cell`` on the GRU's own weights (the
+    same arithmetic as ``Seq2Seq.decode``, without nn.GRU's per-call overhead) and the attention
+    keys projected once per batch; use it under ``torch.inference_mode()``.
+    """
 
     def __init__(self, model: Seq2Seq, source: torch.Tensor, deltas: torch.Tensor) -> None:
         """Encode the source batch once."""
         self.model = model
-        self.memory, self.mask, self.state = model.encode(source)
+        self.memory, self.mask, state = model.encode(source)
+        self.layers = [layer for layer in state]
+        # scores = (W h) . m = h . (W^T m): project the memory once instead of h every step.
+        self.keys = torch.matmul(self.memory, model.attention.weight)
+        self.invalid = ~self.mask
+        gru = model.decoder
+        self.weights = [
+            (getattr(gru, f"weight_ih_l{i}"), getattr(gru, f"weight_hh_l{i}"),
+             getattr(gru, f"bias_ih_l{i}"), getattr(gru, f"bias_hh_l{i}"))
+            for i in range(model.config.layers)
+        ]
         self.deltas = deltas
         self.position = 0
         self.need = torch.ones(source.shape[0], dtype=torch.long)
 
     def __call__(self, previous: torch.Tensor) -> torch.Tensor:
         """Feed the previous ids (batch,) and return the next logits (batch, vocabulary)."""
+        model = self.model
+        config = model.config
         if self.position > 0:
             self.need = self.need + self.deltas[previous]
-        positions = torch.full_like(previous, self.position).unsqueeze(1)
-        logits, self.state = self.model.decode(
-            previous.unsqueeze(1), self.state, self.memory, self.mask, positions,
-            self.need.unsqueeze(1),
+        position = min(self.position, config.max_positions - 1)
+        need = self.need.clamp(min=0, max=config.max_need - 1)
+        hidden = (
+            model.target_embedding(previous) + model.position_embedding.weight[position]
+            + model.need_embedding(need)
         )
+        for index, (w_ih, w_hh, b_ih, b_hh) in enumerate(self.weights):
+            hidden = torch.gru_cell(hidden, self.layers[index], w_ih, w_hh, b_ih, b_hh)
+            self.layers[index] = hidden
+        scores = torch.bmm(self.keys, hidden.unsqueeze(2)).squeeze(2)
+        scores = scores.masked_fill(self.invalid, float("-inf"))
+        weights = torch.softmax(scores, dim=-1)
+        context = torch.bmm(weights.unsqueeze(1), self.memory).squeeze(1)
+        combined = torch.tanh(model.combine(torch.cat([hidden, context], dim=-1)))
         self.position += 1
-        return logits[:, 0]
+        return model.output(combined)

@@ -21,7 +21,13 @@ import torch
 from torch import nn
 
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
-from lang2ltl2_grounding.core.lt.dataset import Example, augment, load_dataset, tokenize
+from lang2ltl2_grounding.core.lt.dataset import (
+    Example,
+    augment,
+    canonical_symbols,
+    load_dataset,
+    tokenize,
+)
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
@@ -128,14 +134,20 @@ def decode_batch(
         for start in range(0, len(utterances), batch_size):
             chunk = utterances[start: start + batch_size]
             tokens = [tokenize(text) for text in chunk]
+            mappings = [canonical_symbols(t) for t in tokens]
             allowed = [
-                frozenset(lt_dataset.symbols_in_order(t)) or frozenset(lt_dataset.SYMBOLS)
-                for t in tokens
+                frozenset(mapping.values()) or frozenset(lt_dataset.SYMBOLS)
+                for mapping in mappings
             ]
-            source = _pad([source_vocabulary.encode(t) or [1] for t in tokens])
+            source = _pad([
+                source_vocabulary.encode([mapping.get(w, w) for w in t]) or [1]
+                for t, mapping in zip(tokens, mappings, strict=True)
+            ])
             step = StepDecoder(model, source, need_deltas(target))
             decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
-            results.extend((d.tokens, d.confidence) for d in decoded)
+            for mapping, row in zip(mappings, decoded, strict=True):
+                inverse = {canonical: symbol for symbol, canonical in mapping.items()}
+                results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
     return results
 
 
@@ -245,14 +257,17 @@ def train(
         epoch_loss = 0.0
         for chunk in _batches(pairs, options.batch_size, rng):
             sources = []
-            for text, _ in chunk:
-                ids = source_vocabulary.encode(tokenize(text)) or [1]
+            targets = []
+            for text, prefix in chunk:
+                tokens = tokenize(text)
+                mapping = canonical_symbols(tokens)
+                ids = source_vocabulary.encode([mapping.get(t, t) for t in tokens]) or [1]
                 ids = [
                     1 if (i not in symbol_ids and rng.random() < options.word_dropout) else i
                     for i in ids
                 ]
                 sources.append(ids)
-            targets = [target.encode(prefix) for _, prefix in chunk]
+                targets.append(target.encode([mapping.get(t, t) for t in prefix]))
             source = _pad(sources)
             gold = _pad(targets)
             previous = torch.cat([torch.full((len(chunk), 1), bos), gold[:, :-1]], dim=1)

@@ -17,7 +17,7 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import prefix_to_infix
 
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
+from lang2ltl2_grounding.core.lt.dataset import canonical_symbols, symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
@@ -132,14 +132,22 @@ class EmbeddedTranslator:
         self.min_confidence = min_confidence
 
     def _decode(self, token_lists: Sequence[list[str]]) -> list[tuple[tuple[str, ...], float]]:
-        allowed = [frozenset(symbols_in_order(tokens)) for tokens in token_lists]
-        source = _pad([self.source_vocabulary.encode(tokens) for tokens in token_lists])
+        mappings = [canonical_symbols(tokens) for tokens in token_lists]
+        allowed = [frozenset(mapping.values()) for mapping in mappings]
+        source = _pad([
+            self.source_vocabulary.encode([mapping.get(t, t) for t in tokens])
+            for tokens, mapping in zip(token_lists, mappings, strict=True)
+        ])
         with torch.inference_mode():
             step = StepDecoder(self.model, source, self._deltas)
             decoded = greedy_decode(
                 step, self.target_vocabulary.tokens, self.target_vocabulary.index[BOS], allowed
             )
-        return [(d.tokens, d.confidence) for d in decoded]
+        results = []
+        for mapping, row in zip(mappings, decoded, strict=True):
+            inverse = {canonical: symbol for symbol, canonical in mapping.items()}
+            results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
+        return results
 
     def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
         try:

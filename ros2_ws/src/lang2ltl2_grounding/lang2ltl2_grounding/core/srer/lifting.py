@@ -64,8 +64,9 @@ def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
         kept.append((start, end))
     if not any(any(c.isalnum() for c in command[s:e]) for s, e in kept):
         raise UnsupportedCommandError(
-            f"found no landmark or object in {command!r}; name the places the robot should go "
-            "to or avoid, e.g. 'go to the bakery and then the red car near the bank'"
+            f"found no landmark or object to go to or avoid in {command!r}; name the places "
+            "of the map the robot should visit or avoid, e.g. 'go to the bakery and then the "
+            "red car near the bank'"
         )
     symbols: dict[str, str] = {}
     predicates: list[SpatialPredicate] = []

@@ -69,4 +69,5 @@ class TaggerNetwork(nn.Module):
         unpacked, _ = nn.utils.rnn.pad_packed_sequence(
             encoded, batch_first=True, total_length=words.shape[1]
         )
-        return self.output(self.dropout(unpacked))
+        scores: torch.Tensor = self.output(self.dropout(unpacked))
+        return scores

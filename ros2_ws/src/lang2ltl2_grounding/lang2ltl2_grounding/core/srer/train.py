@@ -42,7 +42,8 @@ def _tags(example: Example) -> list[int]:
     return tags
 
 
-def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 256) -> dict:
+def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 256
+             ) -> dict[str, float]:
     """Return span accuracy on examples: sentence exact match, span precision/recall/F1."""
     exact = true_positives = predicted_count = gold_count = 0
     for offset in range(0, len(examples), batch_size):
@@ -148,7 +149,7 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"utterances, {len(train_generator.names)} train / {len(held_generator.names)} "
           f"held-out names", flush=True)
     tagger = train(train_examples, epochs=arguments.epochs, seed=arguments.seed)
-    metrics = evaluate(tagger, held_examples)
+    metrics: dict[str, object] = dict(evaluate(tagger, held_examples))
     metrics["train_commands"] = len(train_examples)
     metrics["epochs"] = arguments.epochs
     metrics["train_seconds"] = round(time.perf_counter() - started, 1)
