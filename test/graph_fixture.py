@@ -78,9 +78,8 @@ class TopicRecorder:
 
     def __post_init__(self) -> None:
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-
         from lang2ltl2_grounding.qos import COMMAND_QOS
+        from rclpy.executors import SingleThreadedExecutor
 
         self._context = rclpy.Context()
         rclpy.init(context=self._context)

@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Iterator
 
 import pytest
 from apmdp_planner.core.ltl import are_equivalent
-from graph_fixture import RunningGraph, TopicRecorder, recorder, ros2
+from graph_fixture import RunningGraph, TopicRecorder, ros2
 from semantic_map.core.paths import bundled_map_path
 from semantic_map.core.storage import load_map
 

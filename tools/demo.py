@@ -39,11 +39,10 @@ def start_graph(log_dir: Path) -> subprocess.Popen[str]:
 def run_user(command: str, timeout_s: float) -> int:
     """Ground the command, then execute it; print what happens. Return an exit code."""
     import rclpy
+    from lang2ltl2_grounding.qos import COMMAND_QOS
     from lang2ltl2_msgs.msg import GroundedLTL, Plan, TaskStatus
     from lang2ltl2_msgs.srv import GroundCommand
     from std_msgs.msg import String
-
-    from lang2ltl2_grounding.qos import COMMAND_QOS
 
     rclpy.init()
     node = rclpy.create_node("demo_user")

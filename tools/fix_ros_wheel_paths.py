@@ -21,7 +21,8 @@ def replacements() -> list[tuple[str, str]]:
 
     paths = sysconfig.get_paths()
     return [
-        (f"{BUILDER_PREFIX}/lib/python3.11/site-packages/numpy/_core/include", numpy.get_include()),
+        (f"{BUILDER_PREFIX}/lib/python3.11/site-packages/numpy/_core/include",
+         numpy.get_include()),
         (f"{BUILDER_PREFIX}/include/python3.11", paths["include"]),
         (f"{BUILDER_PREFIX}/lib/python3.11/site-packages", paths["purelib"]),
     ]

@@ -29,10 +29,9 @@ TOPICS = ["/nl_command", "/grounded_ltl", "/plan"]
 
 def main() -> int:
     """Record the bag."""
+    from lang2ltl2_grounding.qos import COMMAND_QOS
     from lang2ltl2_msgs.msg import GroundedLTL, Plan
     from std_msgs.msg import String
-
-    from lang2ltl2_grounding.qos import COMMAND_QOS
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--name", default="grounding_regression")

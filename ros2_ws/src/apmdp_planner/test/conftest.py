@@ -1,4 +1,8 @@
-"""Shared fixtures: an isolated ROS domain per test run (set before any rclpy.init)."""
+"""Test setup of apmdp_planner: helper modules importable, the network rule applied.
+
+The repository conftest gives each run its own ROS_DOMAIN_ID; these defaults only matter when
+this folder is run on its own from elsewhere.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +12,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-#: A domain id of this test run's own (1..100), unless the caller chose one.
-TEST_DOMAIN_ID = int(os.environ.get("APMDP_TEST_DOMAIN_ID", (os.getpid() % 100) + 1))
-os.environ["ROS_DOMAIN_ID"] = str(TEST_DOMAIN_ID)
+os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 _PROFILE = Path(__file__).resolve().parents[4] / "config" / "fastdds_loopback.xml"
-if _PROFILE.exists():
-    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(_PROFILE)
+os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(_PROFILE))

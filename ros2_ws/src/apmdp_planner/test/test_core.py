@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import csv
-import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from apmdp_planner.core import ltl
@@ -14,30 +11,7 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.monitor import OWED, SATISFIED, VIOLATED, TaskMonitor
 from apmdp_planner.core.planner import WaypointGraph, plan_task, shortest_path
 from apmdp_planner.core.street_grid import street_grid
-from lasso_eval import holds
-
-ROOT = Path(__file__).resolve().parents[4]
-TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
-if not TEMPLATES.exists():
-    TEMPLATES = ROOT / "data" / "lang2ltl" / "pattern_templates.csv"
-BOSTON = ROOT / "ros2_ws" / "src" / "semantic_map" / "maps" / "boston"
-
-with TEMPLATES.open() as _handle:
-    PATTERNS = [(row["pattern_type"], int(row["nprops"]), row["ltl_infix"])
-                for row in csv.DictReader(_handle)]
-
-
-def ground(lifted: str, landmark_ids: list[str]) -> str:
-    """Replace the lifted symbols a b c d h by landmark ids."""
-    mapping = dict(zip("abcdh", landmark_ids, strict=False))
-    return re.sub(r"\b([abcdh])\b", lambda match: mapping[match.group(1)], lifted)
-
-
-def replay(formula: str, graph: WaypointGraph, waypoints, cycle) -> bool:
-    prefix = [graph.labels[w] for w in waypoints]
-    loop = [graph.labels[w] for w in cycle] or [graph.labels[waypoints[-1]]]
-    independent = holds(ltl.syntax_tree(formula), prefix, loop)
-    return independent and ltl.accepts_lasso(formula, prefix, loop)
+from apmdp_support import BOSTON, PATTERNS, ground, replay
 
 
 def check_plan(formula: str, graph: WaypointGraph, start: str) -> None:

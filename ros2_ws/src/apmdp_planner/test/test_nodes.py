@@ -12,6 +12,7 @@ rclpy = pytest.importorskip("rclpy")
 
 from apmdp_planner.nodes.planner_node import MAP_QOS, PLAN_QOS, PlannerNode  # noqa: E402
 from apmdp_planner.nodes.sim_base_node import SimBaseNode  # noqa: E402
+from apmdp_support import TEST_DOMAIN_ID, grid_map  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from lang2ltl2_msgs.action import NavigateTo  # noqa: E402
 from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap, TaskStatus  # noqa: E402
@@ -21,28 +22,9 @@ from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from semantic_map.conversions import map_to_msg  # noqa: E402
-from semantic_map.core.model import Edge, Landmark, Waypoint  # noqa: E402
-from semantic_map.core.model import SemanticMap as MapModel  # noqa: E402
 from std_srvs.srv import Trigger  # noqa: E402
 
-from conftest import TEST_DOMAIN_ID  # noqa: E402
-
 TIMEOUT_S = 15.0
-
-
-def grid_map() -> MapModel:
-    """A 3 x 5 street grid, 10 m blocks: cafe at i_0_4, bank at i_2_4, museum at i_2_0."""
-    waypoints = {f"i_{r}_{c}": Waypoint(f"i_{r}_{c}", 10.0 * c, 10.0 * r)
-                 for r in range(3) for c in range(5)}
-    edges = [Edge(f"i_{r}_{c}", f"i_{r}_{c + 1}", 10.0) for r in range(3) for c in range(4)]
-    edges += [Edge(f"i_{r}_{c}", f"i_{r + 1}_{c}", 10.0) for r in range(2) for c in range(5)]
-    def landmark(identifier: str, waypoint: str) -> Landmark:
-        w = waypoints[waypoint]
-        return Landmark(identifier, identifier.title(), {"amenity": identifier}, w.x, w.y,
-                        waypoint)
-    landmarks = {lm.id: lm for lm in (landmark("cafe", "i_0_4"), landmark("bank", "i_2_4"),
-                                      landmark("museum", "i_2_0"))}
-    return MapModel("test_grid", waypoints, edges, landmarks)
 
 
 def wait_for(predicate: Callable[[], bool], timeout: float = TIMEOUT_S) -> bool:
@@ -228,8 +210,8 @@ def test_a_new_plan_preempts_the_running_one(graph_nodes):
 
 def test_every_pattern_over_the_bundled_map_gets_a_plan_or_a_refusal(graph_nodes):
     from apmdp_planner.core.planner import WaypointGraph
+    from apmdp_support import BOSTON, PATTERNS, ground, replay
     from semantic_map.core.storage import load_map
-    from test_core import BOSTON, PATTERNS, ground, replay
 
     if not BOSTON.exists():
         pytest.skip("bundled boston map not built")

@@ -8,18 +8,15 @@ import itertools
 import math
 import os
 import re
-from pathlib import Path
 
 import pytest
+from apmdp_lasso_eval import holds
 from apmdp_planner.core import ltl
 from apmdp_planner.core.planner import WaypointGraph, automaton_tables, plan_task
+from apmdp_support import TEMPLATES  # noqa: E402
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from lasso_eval import holds
 
-TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
-if not TEMPLATES.exists():
-    TEMPLATES = Path(__file__).resolve().parents[4] / "data" / "lang2ltl" / "pattern_templates.csv"
 PROPS = ("cafe", "bank", "lm_7_eleven")
 SYMBOLS = "abcdh"
 

@@ -1,7 +1,7 @@
-"""Launch the Lang2LTL-2 node graph in a full ROS 2 install (`ros2 launch lang2ltl2_grounding
-lang2ltl2.launch.py [map_path:=DIR]`).
+"""Launch the Lang2LTL-2 node graph in a full ROS 2 install.
 
-Thin on purpose: the node list and parameters come from config/graph.yaml, the same file the
+Run as `ros2 launch lang2ltl2_grounding lang2ltl2.launch.py [map_path:=DIR]`. Thin on
+purpose: the node list and parameters come from config/graph.yaml, the same file the
 project's own launcher (`make up`) reads, so both start the same graph.
 """
 

@@ -159,8 +159,9 @@ class GroundingPipeline:
         step = time.perf_counter()
         groundings = []
         for predicate in lifted.predicates:
-            figure_candidates = self.ranker.rank(predicate.figure or predicate.expression, self.top_k)
-            ground_candidates = [self.ranker.rank(ground, self.top_k) for ground in predicate.grounds]
+            figure = predicate.figure or predicate.expression
+            figure_candidates = self.ranker.rank(figure, self.top_k)
+            ground_candidates = [self.ranker.rank(g, self.top_k) for g in predicate.grounds]
             groundings.append(
                 self.grounder(predicate, figure_candidates, ground_candidates, robot_xy)
             )

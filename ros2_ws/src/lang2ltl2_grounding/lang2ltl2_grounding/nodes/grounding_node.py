@@ -161,7 +161,7 @@ class GroundingNode(Node):
             "reg")
         ranked = iter(reg.results)
         groundings = []
-        for predicate, predicate_msg in zip(lifted.predicates, srer.predicates):
+        for predicate, predicate_msg in zip(lifted.predicates, srer.predicates, strict=True):
             request = GroundSpatialPredicate.Request(predicate=predicate_msg)
             request.figure_candidates = next(ranked)
             request.ground_candidates = [next(ranked) for _ in predicate.grounds]

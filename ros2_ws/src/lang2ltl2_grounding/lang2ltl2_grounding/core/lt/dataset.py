@@ -43,6 +43,7 @@ __all__ = [
     "formula_split",
     "is_consistent",
     "load_dataset",
+    "mention_ordered",
     "symbols_in_order",
     "tokenize",
     "utterance_split",
@@ -376,6 +377,29 @@ def is_consistent(example: Example) -> bool:
     return _formula_symbols(example.prefix) == set(symbols_in_order(tokenize(example.utterance)))
 
 
+#: Patterns whose formula is symmetric in its symbols (a conjunction over them).
+SYMMETRIC_PATTERNS = frozenset({"visit", "patrolling", "global_avoidance"})
+
+
+def mention_ordered(example: Example) -> Example:
+    """For a symmetric pattern, put the symbols into the formula in order of mention.
+
+    "visit b a and c" keeps ``F a & F b & F c``'s meaning but becomes ``F b & F a & F c``, so
+    that after canonical renaming every symmetric target is the plain template; other
+    patterns are returned unchanged.
+    """
+    if example.pattern not in SYMMETRIC_PATTERNS:
+        return example
+    slots = sorted(_formula_symbols(example.prefix), key=SYMBOLS.index)
+    order = symbols_in_order(tokenize(example.utterance))
+    if len(order) != len(slots):
+        return example
+    mapping = dict(zip(slots, order, strict=True))
+    prefix = tuple(_rename(example.prefix, mapping))
+    return Example(example.utterance, prefix, prefix_to_infix(list(prefix)), example.pattern,
+                   example.nprops)
+
+
 def augment(
     examples: Sequence[Example],
     seed: int,
@@ -390,10 +414,10 @@ def augment(
     of its symbols, and ``paraphrases`` times paraphrased and noised; then ``compositions``
     conjunctions of two commands of different patterns over disjoint symbols are added. Only
     ever call this on the training part of a split. Inconsistent rows (``is_consistent``) are
-    left out.
+    left out; symmetric patterns get their symbols in order of mention (``mention_ordered``).
     """
     rng = random.Random(seed)
-    examples = [example for example in examples if is_consistent(example)]
+    examples = [mention_ordered(example) for example in examples if is_consistent(example)]
     pairs: list[tuple[str, tuple[str, ...]]] = []
     for example in examples:
         tokens = tokenize(example.utterance)
