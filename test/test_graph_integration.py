@@ -12,13 +12,21 @@ import time
 
 import pytest
 from apmdp_planner.core.ltl import are_equivalent
-from graph_fixture import RunningGraph, TopicRecorder, ros2
+from graph_fixture import RunningGraph, TopicRecorder, recorder, ros2
 from semantic_map.core.paths import bundled_map_path
 from semantic_map.core.storage import load_map
 
 pytestmark = pytest.mark.integration
 
 HEADLINE = "go to Panera Bread and then the supermarket, and always avoid Happy Lamb Hot Pot"
+
+
+@pytest.fixture(scope="module")
+def topics(graph: RunningGraph) -> Iterator[TopicRecorder]:
+    from lang2ltl2_msgs.msg import GroundedLTL, Plan, TaskStatus
+
+    yield from recorder(
+        {"/grounded_ltl": GroundedLTL, "/plan": Plan, "/task_status": TaskStatus})
 
 
 def test_service_call_command_line_grounds_the_headline_command(graph: RunningGraph) -> None:

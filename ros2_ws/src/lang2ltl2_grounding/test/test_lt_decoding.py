@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import torch
-from apmdp_planner.core.ltl import PREFIX_ARITY, atomic_propositions, prefix_to_infix
+from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from lang2ltl2_grounding.core.lt.decoding import can_finish, greedy_decode, token_mask
+from lang2ltl2_grounding.core.lt.macros import TOKEN_ARITY, expand
 from lang2ltl2_grounding.core.lt.model import target_vocabulary
 
 VOCABULARY = target_vocabulary()
@@ -40,10 +41,10 @@ def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
     assert len(decoded) == len(allowed)
     for row, symbols in zip(decoded, allowed, strict=True):
         assert 1 <= len(row.tokens) <= max_length
-        prefix_to_infix(list(row.tokens))  # raises unless exactly one formula
+        prefix_to_infix(list(expand(row.tokens)))  # raises unless exactly one formula
         # Token level: Spot may simplify a symbol away (b W (a -> a) is true).
         assert {t for t in row.tokens if t in "abcdh"} == set(symbols)
-        assert all(t in PREFIX_ARITY or t in symbols for t in row.tokens)
+        assert all(t in TOKEN_ARITY or t in symbols for t in row.tokens)
         assert 0.0 <= row.confidence <= 1.0
 
 
@@ -56,7 +57,7 @@ def test_logits_favoring_padding_still_decode() -> None:
 
     (row,) = greedy_decode(step, VOCABULARY.tokens, BOS, [frozenset({"a", "b"})], max_length=20)
     assert len(row.tokens) <= 20
-    assert set(atomic_propositions(prefix_to_infix(list(row.tokens)))) == {"a", "b"}
+    assert set(atomic_propositions(prefix_to_infix(list(expand(row.tokens))))) == {"a", "b"}
 
 
 def test_can_finish() -> None:
@@ -73,3 +74,17 @@ def test_token_mask_forbids_finishing_without_every_symbol() -> None:
         remaining=10), strict=True))
     assert not mask["a"] and not mask["b"] and mask["&"] and not mask["c"]
     assert not mask["<pad>"] and not mask["<bos>"]
+
+
+def test_macros_round_trip_on_the_dataset() -> None:
+    from lang2ltl2_grounding.core.lt.dataset import load_dataset
+    from lang2ltl2_grounding.core.lt.macros import compress
+
+    for example in load_dataset():
+        compressed = compress(example.prefix)
+        assert expand(compressed) == example.prefix
+        if example.pattern.endswith("restricted_avoidance") and example.nprops > 1:
+            assert len(compressed) == 2, compressed
+    assert expand(("#atmost1", "F", "b")) == (
+        "!", "F", "&", "F", "b", "U", "F", "b", "&", "!", "F", "b", "U", "!", "F", "b", "F",
+        "F", "b")

@@ -114,3 +114,27 @@ def test_spg_node_grounds_after_the_map_arrives(context: rclpy.context.Context) 
         thread.join(timeout=5)
         helper.destroy_node()
         node.destroy_node()
+
+
+def test_conversions_round_trip() -> None:
+    from lang2ltl2_grounding.conversions import (
+        candidate_list_to_msg,
+        candidates_from_msg,
+        grounding_from_msg,
+        grounding_to_msg,
+        predicate_from_msg,
+        predicate_to_msg,
+        predicates_from_msg,
+        predicates_to_msg,
+    )
+    from lang2ltl2_grounding.core.types import Candidate, SpatialPredicate, SymbolGrounding
+
+    predicate = SpatialPredicate("b", "the bench between the cafe and the bank", "between",
+                                 "bench", ("cafe", "bank"))
+    assert predicate_from_msg(predicate_to_msg(predicate)) == predicate
+    assert predicates_from_msg(predicates_to_msg([predicate, predicate])) == [predicate] * 2
+    candidates = [Candidate("cafe", 0.75), Candidate("bank", 0.5)]
+    message = candidate_list_to_msg("the cafe", candidates)
+    assert message.expression == "the cafe" and candidates_from_msg(message) == candidates
+    grounding = SymbolGrounding("b", predicate.expression, "bench_1", 0.25, tuple(candidates))
+    assert grounding_from_msg(grounding_to_msg(grounding)) == grounding

@@ -27,8 +27,8 @@ from lang2ltl2_grounding.core.types import SpatialPredicate
 
 #: Floor on whole-command exact span match over the committed held-out commands (held-out
 #: utterances x held-out cities' names and object nouns); metrics.json has the measured value.
-HELD_OUT_EXACT_MATCH_FLOOR = 0.85
-HELD_OUT_SPAN_F1_FLOOR = 0.93
+HELD_OUT_EXACT_MATCH_FLOOR = 0.88
+HELD_OUT_SPAN_F1_FLOOR = 0.94
 
 
 @pytest.fixture(scope="module")

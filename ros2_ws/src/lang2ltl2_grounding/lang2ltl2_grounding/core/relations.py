@@ -10,16 +10,15 @@ Vectors (DESIGN.md section 5)::
     theta          = angle from g to f, CCW, in [0, 360)
 
 Viewpoint relations (180 degree wedges, relative to where the robot stands). Picture the
-robot south of the ground, looking north at it: g points south (towards the robot).
+robot R due south of the ground G, looking north at it; g then points south::
 
-                      north (away from the robot)
-                 +-----------------------------+
-                 |    behind / opposite to     |      theta in (90, 270): behind
-       left of   |  (theta in (180, 360))  G   |  right of (theta in (0, 180))
-     (west side) |                             |  (east side: from g (south) turning
-                 |     in front of             |   CCW through east up to north)
-                 +-----------------------------+
-                      south: the robot R, where g points
+                 behind (north half); opposite to = its 90 degree core
+                                   |
+      left of (west half)  W ----- G ----- E  right of (east half)
+                                   |
+                 in front of (south half, the robot's side)
+                                   |
+                                   R   (g points from G down to R)
 
 - ``right of``: f lies in the half circle from g to 180 degrees CCW of g, i.e. theta in
   (0, 180): the cross product g x f > 0. Looking from R at G, that is the right-hand side.

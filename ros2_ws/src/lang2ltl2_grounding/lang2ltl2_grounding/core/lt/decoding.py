@@ -2,7 +2,8 @@
 
 An arity counter tracks how many operands are still open (``need``, 1 at the start): a binary
 operator adds one, a unary operator keeps it, a symbol closes one; decoding stops when it reaches
-0. At every step only tokens that keep the formula completable are allowed:
+0 (operators are those of ``macros.TOKEN_ARITY``: Spot's prefix operators and the macros). At
+every step only tokens that keep the formula completable are allowed:
 
 * symbols: only those of the lifted command;
 * every symbol of the command must appear at least once: with ``m`` symbols still missing and
@@ -19,7 +20,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import torch
-from apmdp_planner.core.ltl import PREFIX_ARITY
+
+from lang2ltl2_grounding.core.lt.macros import TOKEN_ARITY
 
 __all__ = ["DecodedFormula", "DEFAULT_MAX_LENGTH", "can_finish", "greedy_decode", "token_mask"]
 
@@ -59,7 +61,7 @@ def token_mask(
     after = remaining - 1
     result = []
     for token in tokens:
-        arity = PREFIX_ARITY.get(token)
+        arity = TOKEN_ARITY.get(token)
         if arity is not None:
             result.append(can_finish(need + arity - 1, len(missing), after))
         elif token in allowed_symbols:
@@ -120,7 +122,7 @@ def greedy_decode(
             token = target_tokens[token_id]
             outputs[row].append(token)
             probabilities[row].append(float(probs[row, token_id]))
-            need[row] += PREFIX_ARITY.get(token, 0) - 1
+            need[row] += TOKEN_ARITY.get(token, 0) - 1
             missing[row].discard(token)
             next_previous[row] = token_id
         previous = next_previous

@@ -1,10 +1,11 @@
 """The embedded lifted-translation model: a small GRU encoder-decoder with attention (torch, CPU).
 
 Source: word tokens (``dataset.tokenize``) with ``<unk>``; each lifted symbol ``a b c d h`` is a
-token of its own in both vocabularies, so the model learns to copy it (symbol permutations in
-training make the mapping position- and name-independent). Target: Lang2LTL prefix-notation
-tokens (operators of ``PREFIX_ARITY`` and the symbols), decoded under ``decoding``'s arity
-constraint, so no end-of-sequence token is needed.
+token of its own in both vocabularies, and symbols are renamed canonically (order of first
+appearance, ``dataset.canonical_symbols``) before the model sees them, so copying them is
+trivial and translation is invariant under renaming. Target: Lang2LTL prefix-notation tokens
+(operators of ``PREFIX_ARITY``, the macro operators of ``macros``, the symbols), decoded under
+``decoding``'s arity constraint, so no end-of-sequence token is needed.
 
 Architecture: embedding -> 2-layer bidirectional GRU encoder; 2-layer GRU decoder initialized from
 the encoder's final states; Luong (general) attention over the encoder outputs after the decoder
@@ -20,6 +21,7 @@ import torch
 from torch import nn
 
 from lang2ltl2_grounding.core.lt.dataset import SYMBOLS
+from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY
 
 __all__ = [
     "BOS",
@@ -85,8 +87,8 @@ def _stems(word: str) -> list[str]:
 
 
 def target_vocabulary() -> Vocabulary:
-    """Return the fixed target vocabulary: PAD, UNK (unused), BOS, operators, symbols."""
-    return Vocabulary([BOS, *TARGET_OPERATORS, *SYMBOLS])
+    """Return the fixed target vocabulary: PAD, UNK (unused), BOS, operators, macros, symbols."""
+    return Vocabulary([BOS, *TARGET_OPERATORS, *MACRO_ARITY, *SYMBOLS])
 
 
 @dataclass(frozen=True)
@@ -199,12 +201,10 @@ class Seq2Seq(nn.Module):
 
 def need_deltas(target: Vocabulary) -> torch.Tensor:
     """For each target id, how emitting it changes the count of open operands."""
-    from apmdp_planner.core.ltl import PREFIX_ARITY
-
     deltas = []
     for token in target.tokens:
-        if token in PREFIX_ARITY:
-            deltas.append(PREFIX_ARITY[token] - 1)
+        if token in TOKEN_ARITY:
+            deltas.append(TOKEN_ARITY[token] - 1)
         elif token in SYMBOLS:
             deltas.append(-1)
         else:

@@ -29,6 +29,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
 )
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
     ModelConfig,
@@ -124,7 +125,7 @@ def decode_batch(
     utterances: Sequence[str],
     batch_size: int = 256,
 ) -> list[tuple[tuple[str, ...], float]]:
-    """Translate utterances to prefix tokens with constrained greedy decoding.
+    """Translate utterances to prefix tokens (macros not expanded), constrained greedy decoding.
 
     Rows without any lifted symbol are decoded as if every symbol were allowed.
     """
@@ -241,7 +242,7 @@ def train(
         * 0.5 * (1 + math.cos(math.pi * min(step, total_steps) / total_steps)),
     )
     validation_utterances = [e.utterance for e in split.validation]
-    validation_targets = [e.prefix for e in split.validation]
+    validation_targets = [compress(e.prefix) for e in split.validation]
     best_accuracy = -1.0
     best_epoch = -1
     best_path = out_dir / checkpoint_name
@@ -267,7 +268,7 @@ def train(
                     for i in ids
                 ]
                 sources.append(ids)
-                targets.append(target.encode([mapping.get(t, t) for t in prefix]))
+                targets.append(target.encode(compress([mapping.get(t, t) for t in prefix])))
             source = _pad(sources)
             gold = _pad(targets)
             previous = torch.cat([torch.full((len(chunk), 1), bos), gold[:, :-1]], dim=1)

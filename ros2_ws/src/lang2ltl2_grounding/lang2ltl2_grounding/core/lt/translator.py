@@ -19,6 +19,7 @@ from apmdp_planner.core.ltl import prefix_to_infix
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import canonical_symbols, symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.macros import expand
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
     ModelConfig,
@@ -151,8 +152,8 @@ class EmbeddedTranslator:
 
     def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
         try:
-            infix = prefix_to_infix(list(tokens))
-        except FormulaError as error:  # cannot happen with the constrained decoder
+            infix = prefix_to_infix(list(expand(tokens)))
+        except (FormulaError, ValueError) as error:  # cannot happen with the constrained decoder
             raise TranslationError(f"the model produced no valid formula for {command!r}: "
                                    f"{error}") from error
         if confidence < self.min_confidence:

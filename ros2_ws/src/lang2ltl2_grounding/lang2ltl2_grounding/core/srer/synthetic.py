@@ -58,6 +58,17 @@ _OBJECTS = (
     "traffic cone", "ladder", "cart", "stroller", "dog", "sculpture", "tower", "bridge",
     "monument", "pillar", "arch", "garage door", "shed", "boat", "food truck", "taxi", "sedan",
     "pickup truck", "suv", "jeep", "cabinet", "shelf", "lamp", "tv", "whiteboard", "sink",
+    # generic outdoor and indoor things, so that unseen nouns still read as places
+    "beach", "lake", "river", "pond", "hill", "mountain", "forest", "garden", "lawn", "pier",
+    "dock", "harbor", "bay", "shore", "cliff", "cave", "island", "waterfall", "meadow",
+    "farm", "barn", "field", "trail", "path", "road", "street", "alley", "tunnel", "rooftop",
+    "balcony", "porch", "patio", "courtyard", "fountain square", "statue garden", "sky bridge",
+    "living room", "bedroom", "hallway", "corridor", "basement", "attic", "closet", "garage",
+    "front door", "back door", "window seat", "fireplace", "bookshelf", "armchair", "bed",
+    "oven", "microwave", "fridge", "washing machine", "coat rack", "trash bin", "copier",
+    "robot dock", "charging station", "loading dock", "helipad", "runway", "platform", "tent",
+    "flagpole", "water tower", "antenna", "billboard", "scoreboard", "goal post", "swing",
+    "slide", "sandbox", "carousel", "ferris wheel", "lighthouse", "windmill", "silo",
 )
 #: Object nouns never used in training (a held-out generalization check).
 HELD_OUT_OBJECTS: tuple[str, ...] = (

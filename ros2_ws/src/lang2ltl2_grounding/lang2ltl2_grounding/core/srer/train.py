@@ -72,7 +72,7 @@ def train(
     epochs: int = 6,
     batch_size: int = 64,
     learning_rate: float = 2e-3,
-    word_dropout: float = 0.1,
+    word_dropout: float = 0.15,
     seed: int = 0,
     log: bool = True,
 ) -> SpanTagger:
@@ -129,7 +129,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--data-dir", type=Path, default=_default_data_dir())
     parser.add_argument("--out", type=Path, default=DEFAULT_MODEL_PATH.parent)
-    parser.add_argument("--train-commands", type=int, default=40000)
+    parser.add_argument("--train-commands", type=int, default=30000)
     parser.add_argument("--held-out-commands", type=int, default=1500)
     parser.add_argument("--epochs", type=int, default=6)
     parser.add_argument("--threads", type=int, default=1)
