@@ -1,6 +1,6 @@
 # The two commands of the README: `make demo` and `make test`. Everything sets itself up.
 SHELL := /bin/bash
-.SHELLFLAGS := -eu -o pipefail -c
+.SHELLFLAGS := -e -o pipefail -c
 ENV := source ./env.sh
 
 .PHONY: setup up demo test test-fast lint bench lt-train lt-eval maps clean

@@ -58,7 +58,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Train the LT model on the utterance split (seed 0) train part.")
     train.add_argument("--out", type=Path, default=None,
                        help="output folder (default: the shipped model folder)")
-    train.add_argument("--epochs", type=int, default=None, help="epochs (default 30)")
+    train.add_argument("--epochs", type=int, default=None, help="epochs (default 40)")
     train.add_argument("--split", choices=("utterance", "formula", "both"), default="utterance",
                        help="utterance: the shipped model; formula: the formula-holdout model "
                             "used by 'lt eval --split formula'; both: one after the other")

@@ -7,7 +7,7 @@ from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from lang2ltl2_grounding.core.lt.decoding import can_finish, greedy_decode, token_mask
-from lang2ltl2_grounding.core.lt.macros import TOKEN_ARITY, expand
+from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY, expand
 from lang2ltl2_grounding.core.lt.model import target_vocabulary
 
 VOCABULARY = target_vocabulary()
@@ -45,6 +45,9 @@ def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
         # Token level: Spot may simplify a symbol away (b W (a -> a) is true).
         assert {t for t in row.tokens if t in "abcdh"} == set(symbols)
         assert all(t in TOKEN_ARITY or t in symbols for t in row.tokens)
+        for index, token in enumerate(row.tokens):  # macro operands are symbols
+            for operand in row.tokens[index + 1: index + 1 + MACRO_ARITY.get(token, 0)]:
+                assert operand in symbols, row.tokens
         assert 0.0 <= row.confidence <= 1.0
 
 

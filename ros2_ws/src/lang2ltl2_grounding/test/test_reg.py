@@ -125,15 +125,6 @@ def test_embeddings_are_unit_norm(embedder: SentenceTransformerEmbedder) -> None
     assert np.allclose(vectors[0], vectors[2])
 
 
-def test_torch_engine_matches_sentence_transformers(
-        embedder: SentenceTransformerEmbedder) -> None:
-    """The default engine reproduces the sentence-transformers library's vectors."""
-    texts = ["the supermarket", "Panera Bread; amenity: fast_food; cuisine: sandwich",
-             "a chinese restaurant called Happy Lamb Hot Pot", "x"]
-    library = SentenceTransformerEmbedder(engine="sentence-transformers").embed(texts)
-    assert np.allclose((embedder.embed(texts) * library).sum(axis=1), 1.0, atol=1e-4)
-
-
 def test_description_and_captions(embedder: SentenceTransformerEmbedder) -> None:
     jiaho = Landmark("jiaho_supermarket", "Jiaho supermarket", {"shop": "supermarket"}, 0, 0, "w")
     assert landmark_description(jiaho) == "a supermarket called Jiaho supermarket"

@@ -11,6 +11,8 @@ every step only tokens that keep the formula completable are allowed:
   (extra binary operators make room), and that must fit in the steps left before
   ``max_length``; a token is allowed only if the state after it can still finish.
 
+* the operands of a macro operator must be symbols (so its expansion stays linear).
+
 Hence any logits whatsoever give a well-formed formula over exactly the allowed symbols.
 """
 
@@ -21,7 +23,7 @@ from dataclasses import dataclass
 
 import torch
 
-from lang2ltl2_grounding.core.lt.macros import TOKEN_ARITY
+from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY
 
 __all__ = ["DecodedFormula", "DEFAULT_MAX_LENGTH", "can_finish", "greedy_decode", "token_mask"]
 
@@ -46,26 +48,41 @@ def can_finish(need: int, missing: int, remaining: int) -> bool:
     return cost <= remaining
 
 
+def _feasible(need: int, missing: int, remaining: int, forced: int) -> bool:
+    """``can_finish`` when the next ``forced`` tokens must be symbols (macro operands)."""
+    if forced:
+        if need < forced or remaining < forced:
+            return False
+        return can_finish(need - forced, max(0, missing - forced), remaining - forced)
+    return can_finish(need, missing, remaining)
+
+
 def token_mask(
     tokens: Sequence[str],
     need: int,
     missing: frozenset[str] | set[str],
     allowed_symbols: frozenset[str] | set[str],
     remaining: int,
+    forced: int = 0,
 ) -> list[bool]:
     """Return, for each target token, whether it may come next.
 
-    ``remaining`` counts the steps left *including* this one. Tokens that are neither operators
-    of ``PREFIX_ARITY`` nor allowed symbols (padding, BOS, unknown) are never allowed.
+    ``remaining`` counts the steps left *including* this one; ``forced`` is how many of the
+    next tokens must be symbols (the operands of a macro just emitted: macros take symbols
+    only, which keeps their expansion linear). Tokens that are neither operators nor allowed
+    symbols (padding, BOS, unknown) are never allowed.
     """
     after = remaining - 1
     result = []
     for token in tokens:
         arity = TOKEN_ARITY.get(token)
         if arity is not None:
-            result.append(can_finish(need + arity - 1, len(missing), after))
+            operands = arity if token in MACRO_ARITY else 0
+            result.append(not forced and _feasible(need + arity - 1, len(missing), after,
+                                                   operands))
         elif token in allowed_symbols:
-            result.append(can_finish(need - 1, len(missing - {token}), after))
+            result.append(_feasible(need - 1, len(missing - {token}), after,
+                                    max(0, forced - 1)))
         else:
             result.append(False)
     return result
@@ -93,11 +110,12 @@ def greedy_decode(
         if not can_finish(1, len(symbols), max_length):
             raise ValueError(f"row {row}: {len(symbols)} symbols cannot fit in {max_length}")
     need = [1] * batch
+    forced = [0] * batch
     missing = [set(symbols) for symbols in allowed_symbols]
     outputs: list[list[str]] = [[] for _ in range(batch)]
     probabilities: list[list[float]] = [[] for _ in range(batch)]
     previous = torch.full((batch,), bos_id, dtype=torch.long)
-    mask_cache: dict[tuple[int, frozenset[str], frozenset[str], int], torch.Tensor] = {}
+    mask_cache: dict[tuple[int, frozenset[str], frozenset[str], int, int], torch.Tensor] = {}
     for position in range(max_length):
         active = [row for row in range(batch) if need[row] > 0]
         if not active:
@@ -107,11 +125,11 @@ def greedy_decode(
         masks = []
         for row in range(batch):
             # Far from the length limit the budget cannot matter: cap it so the cache hits.
-            budget = min(max_length - position, need[row] + 2 * len(missing[row]) + 2)
-            key = (need[row], frozenset(missing[row]), allowed_symbols[row], budget)
+            budget = min(max_length - position, need[row] + 2 * len(missing[row]) + 4)
+            key = (need[row], frozenset(missing[row]), allowed_symbols[row], budget, forced[row])
             mask = mask_cache.get(key)
             if mask is None:
-                mask = torch.tensor(token_mask(target_tokens, key[0], key[1], key[2], key[3]))
+                mask = torch.tensor(token_mask(target_tokens, *key))
                 mask_cache[key] = mask
             masks.append(mask)
         masked = logits.masked_fill(~torch.stack(masks), float("-inf"))
@@ -123,6 +141,10 @@ def greedy_decode(
             outputs[row].append(token)
             probabilities[row].append(float(probs[row, token_id]))
             need[row] += TOKEN_ARITY.get(token, 0) - 1
+            if token in MACRO_ARITY:
+                forced[row] = MACRO_ARITY[token]
+            elif forced[row]:
+                forced[row] -= 1
             missing[row].discard(token)
             next_previous[row] = token_id
         previous = next_previous

@@ -65,7 +65,7 @@ def default_model_dir() -> Path:
 class TrainingOptions:
     """Hyper-parameters of ``train`` (the defaults made the shipped weights)."""
 
-    epochs: int = 30
+    epochs: int = 40
     batch_size: int = 64
     learning_rate: float = 3e-3
     warmup_steps: int = 200
