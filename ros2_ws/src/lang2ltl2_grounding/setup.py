@@ -11,7 +11,8 @@ setup(
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
     include_package_data=True,
-    package_data={"": ["*.yaml", "*.json", "*.pt", "*.sha256", "*.md", "*.txt", "py.typed"]},
+    package_data={"": ["*.yaml", "*.json", "*.jsonl", "*.csv", "*.pt", "*.sha256", "*.md", "*.txt",
+                      "py.typed"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),

@@ -234,56 +234,69 @@ _PARAPHRASES: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...] = (
     (
         ("go to", "head to", "move to", "walk to", "navigate to", "proceed to", "travel to"),
         ("go to", "head to", "move to", "walk to", "navigate to", "proceed to", "travel to",
-         "visit", "reach", "get to", "make your way to", "drive to", "stop by", "go over to"),
+         "visit", "reach", "get to", "make your way to", "drive to", "stop by", "go over to",
+         "head over to", "swing by", "drop by", "stop at", "pass by", "arrive at", "come to",
+         "make a trip to", "check out", "get over to", "go into", "enter"),
     ),
     (
         ("going to", "heading to", "moving to", "walking to"),
-        ("going to", "heading to", "moving to", "walking to", "visiting", "reaching"),
+        ("going to", "heading to", "moving to", "walking to", "visiting", "reaching",
+         "entering", "stopping by", "arriving at", "passing by"),
     ),
     (
         ("and then", "then", "after that", "afterwards", "next"),
         ("and then", "then", "after that", "and after that", "afterwards", "and afterwards",
-         "next", "and next", "and later", "subsequently"),
+         "next", "and next", "and later", "subsequently", "and subsequently", "after which",
+         "and once done", "thereafter"),
     ),
     (
         ("finally", "lastly"),
-        ("finally", "lastly", "at last", "in the end", "and finally", "last of all"),
+        ("finally", "lastly", "at last", "in the end", "and finally", "last of all",
+         "to finish", "at the end"),
     ),
     (
         ("eventually",),
-        ("eventually", "at some point", "sooner or later", "ultimately", "in the future"),
+        ("eventually", "at some point", "sooner or later", "ultimately", "in the future",
+         "some time", "at some time"),
     ),
     (
         ("avoid", "stay away from", "keep away from"),
         ("avoid", "stay away from", "keep away from", "steer clear of", "keep out of",
-         "stay out of", "keep clear of"),
+         "stay out of", "keep clear of", "do not enter", "never enter", "do not go into"),
     ),
     (
         ("always avoid",),
         ("always avoid", "never go to", "never visit", "never enter", "at all times avoid",
-         "avoid at all times", "do not ever go to", "always stay away from"),
+         "avoid at all times", "do not ever go to", "always stay away from",
+         "under no circumstances go to", "never set foot in", "always keep out of"),
     ),
     (
-        ("never",), ("never", "at no point", "at no time", "not ever"),
+        ("never",), ("never", "at no point", "at no time", "not ever", "under no circumstances"),
     ),
     (
-        ("until", "till"), ("until", "till", "up until", "up to when"),
+        ("until", "till"), ("until", "till", "up until", "up to when", "unless and until"),
     ),
     (
         ("must", "have to", "need to", "should"),
-        ("must", "have to", "need to", "should", "are required to", "are supposed to"),
+        ("must", "have to", "need to", "should", "are required to", "are supposed to",
+         "ought to", "are expected to"),
     ),
     (
         ("make sure", "ensure"), ("make sure", "ensure", "be sure", "see to it", "make certain"),
     ),
     (
-        ("do not", "dont"), ("do not", "never", "you must not", "you should not"),
+        ("do not", "dont"), ("do not", "never", "you must not", "you should not", "you may not"),
     ),
     (
         ("before",), ("before", "prior to", "ahead of"),
     ),
     (
-        ("at most",), ("at most", "no more than", "not more than", "a maximum of", "up to"),
+        ("whenever", "every time", "each time"),
+        ("whenever", "every time", "each time", "any time", "anytime", "each and every time"),
+    ),
+    (
+        ("at most",), ("at most", "no more than", "not more than", "a maximum of", "up to",
+                       "at the most"),
     ),
     (
         ("at least",),
@@ -293,12 +306,24 @@ _PARAPHRASES: tuple[tuple[tuple[str, ...], tuple[str, ...]], ...] = (
         ("exactly",), ("exactly", "precisely"),
     ),
     (
+        ("times",), ("times", "separate times", "different times", "distinct times"),
+    ),
+    (
+        ("twice",), ("twice", "two times"),
+    ),
+    (
         ("keep visiting",), ("keep visiting", "keep going to", "continuously visit",
-                             "repeatedly visit", "patrol", "visit over and over"),
+                             "repeatedly visit", "patrol", "visit over and over",
+                             "keep returning to", "keep circling through", "keep cycling through"),
     ),
     (
         ("infinitely often",), ("infinitely often", "forever", "again and again",
-                                "over and over", "endlessly", "indefinitely"),
+                                "over and over", "endlessly", "indefinitely", "repeatedly",
+                                "continually"),
+    ),
+    (
+        ("in any order",), ("in any order", "in whatever order", "in no particular order",
+                            "order does not matter", "regardless of order"),
     ),
 )
 _PREFIXES = (

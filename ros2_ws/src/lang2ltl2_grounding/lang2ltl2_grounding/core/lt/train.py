@@ -74,7 +74,7 @@ class TrainingOptions:
     seed: int = 1234
     threads: int = 1
     permutations: int = 3
-    paraphrases: int = 1
+    paraphrases: int = 2
     compositions: int = 2000
     embedding_size: int = 96
     hidden_size: int = 192
