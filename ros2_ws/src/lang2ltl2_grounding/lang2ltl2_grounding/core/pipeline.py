@@ -16,7 +16,8 @@ from typing import Protocol
 from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import atomic_propositions, normalize, rename_propositions
 
-from lang2ltl2_grounding.core.errors import InvalidCommandError, TranslationError
+from lang2ltl2_grounding.core.commands import MAX_COMMAND_CHARACTERS, validate_command
+from lang2ltl2_grounding.core.errors import TranslationError
 from lang2ltl2_grounding.core.types import (
     Candidate,
     GroundingResult,
@@ -37,10 +38,6 @@ __all__ = [
     "ground_formula",
     "validate_command",
 ]
-
-#: Longest command accepted. Navigation commands are sentences; longer input is a mistake.
-MAX_COMMAND_CHARACTERS = 2000
-
 
 class RecognizerProtocol(Protocol):
     """SRER + lifting."""
@@ -78,26 +75,6 @@ class PredicateGrounderProtocol(Protocol):
     ) -> SymbolGrounding:
         """Return the grounding of the predicate's symbol."""
         ...
-
-
-def validate_command(command: object) -> str:
-    """Return the command stripped, or raise InvalidCommandError saying what to fix."""
-    if not isinstance(command, str):
-        raise InvalidCommandError(
-            f"the command must be text, got {type(command).__name__}; send a sentence such as "
-            "'go to the bakery'"
-        )
-    text = " ".join(command.split())
-    if not text:
-        raise InvalidCommandError(
-            "the command is empty; say where the robot should go, e.g. 'go to the bakery'"
-        )
-    if len(text) > MAX_COMMAND_CHARACTERS:
-        raise InvalidCommandError(
-            f"the command has {len(text)} characters, more than the limit of "
-            f"{MAX_COMMAND_CHARACTERS}; send one navigation command of a sentence or two"
-        )
-    return text
 
 
 def check_translation(lifted: LiftedCommand, translation: Translation) -> str:

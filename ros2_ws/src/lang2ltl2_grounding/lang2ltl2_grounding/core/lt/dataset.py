@@ -432,6 +432,7 @@ def augment(
     paraphrases: int = 1,
     compositions: int = 2000,
     max_target_length: int = 120,
+    balance_patterns: bool = False,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return (surface text, prefix tokens) pairs for one training epoch.
 
@@ -440,12 +441,21 @@ def augment(
     conjunctions of two commands of different patterns over disjoint symbols are added. Only
     ever call this on the training part of a split. Inconsistent rows (``is_consistent``) are
     left out; symmetric patterns get their symbols in order of mention (``mention_ordered``).
+    With ``balance_patterns``, rows of rare patterns get more paraphrases (up to 4x, so that
+    every pattern has about as many as the most frequent one).
     """
     rng = random.Random(seed)
     examples = [mention_ordered(example) for example in examples if is_consistent(example)]
     pairs: list[tuple[str, tuple[str, ...]]] = []
+    counts: dict[str, int] = {}
+    for example in examples:
+        counts[example.pattern] = counts.get(example.pattern, 0) + 1
+    largest = max(counts.values(), default=1)
     for example in examples:
         tokens = tokenize(example.utterance)
+        repeats = paraphrases
+        if balance_patterns:
+            repeats = paraphrases * min(4, max(1, round(largest / counts[example.pattern])))
         pairs.append((example.utterance, example.prefix))
         for _ in range(permutations):
             shuffled = list(SYMBOLS)
@@ -455,7 +465,7 @@ def augment(
             if rng.random() < 0.5:
                 text = _noise(text, rng)
             pairs.append((text, tuple(_rename(example.prefix, mapping))))
-        for _ in range(paraphrases):
+        for _ in range(repeats):
             new_tokens = _paraphrase(tokens, rng, 0.5)
             pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
     by_pattern: dict[str, list[Example]] = {}

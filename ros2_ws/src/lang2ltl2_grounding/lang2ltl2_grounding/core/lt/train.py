@@ -76,6 +76,7 @@ class TrainingOptions:
     permutations: int = 3
     paraphrases: int = 2
     compositions: int = 2000
+    balance_patterns: bool = True
     embedding_size: int = 96
     hidden_size: int = 192
     layers: int = 2
@@ -231,7 +232,8 @@ def train(
 
     epoch_data = [
         augment(split.train, seed=options.seed + epoch, permutations=options.permutations,
-                paraphrases=options.paraphrases, compositions=options.compositions)
+                paraphrases=options.paraphrases, compositions=options.compositions,
+                balance_patterns=options.balance_patterns)
         for epoch in range(1)
     ]
     steps_per_epoch = math.ceil(len(epoch_data[0]) / options.batch_size)
@@ -253,6 +255,7 @@ def train(
         pairs = epoch_data[0] if epoch == 0 else augment(
             split.train, seed=options.seed + epoch, permutations=options.permutations,
             paraphrases=options.paraphrases, compositions=options.compositions,
+            balance_patterns=options.balance_patterns,
         )
         model.train()
         epoch_loss = 0.0

@@ -40,8 +40,9 @@ __all__ = [
     "make_translator",
 ]
 
-#: Below this mean token probability a translation is refused (TranslationError). On the
-#: utterance test split and the new phrasings correct answers are almost all above 0.9.
+#: Below this mean token probability a translation is refused (TranslationError). Correct
+#: answers on the utterance test split and the new phrasings all score above 0.86; the model is
+#: over-confident, so wrong answers mostly score high too: the threshold only stops garbage.
 DEFAULT_MIN_CONFIDENCE = 0.5
 #: Longer commands are refused: the model never saw one that long.
 MAX_COMMAND_WORDS = 120

@@ -10,35 +10,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from lang2ltl2_grounding.core.errors import InvalidCommandError, UnsupportedCommandError
+from lang2ltl2_grounding.core.commands import MAX_COMMAND_CHARACTERS, validate_command
+from lang2ltl2_grounding.core.errors import UnsupportedCommandError
 from lang2ltl2_grounding.core.srer.parser import parse_expression
 from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, SpatialPredicate
 
 __all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
 
-#: Longest command accepted (the same limit as the grounding pipeline's).
-MAX_COMMAND_CHARACTERS = 2000
 _ARTICLES = ("the ", "a ", "an ")
-
-
-def validate_command(command: object) -> str:
-    """Return the command with its whitespace squeezed, or raise InvalidCommandError."""
-    if not isinstance(command, str):
-        raise InvalidCommandError(
-            f"the command must be text, got {type(command).__name__}; send a sentence such as "
-            "'go to the bakery'"
-        )
-    text = " ".join(command.split())
-    if not text:
-        raise InvalidCommandError(
-            "the command is empty; say where the robot should go, e.g. 'go to the bakery'"
-        )
-    if len(text) > MAX_COMMAND_CHARACTERS:
-        raise InvalidCommandError(
-            f"the command has {len(text)} characters, more than the limit of "
-            f"{MAX_COMMAND_CHARACTERS}; send one navigation command of a sentence or two"
-        )
-    return text
 
 
 def expression_key(expression: str) -> str:
