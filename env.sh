@@ -39,12 +39,15 @@ if [ -z "$LANG2LTL2_REAL_ROS2" ]; then
   export PATH="$LANG2LTL2_ROOT/tools/ros2_cli/bin:$PATH"
 fi
 
-# The network rule: ROS 2 stays on loopback. A domain id of its own per shell unless given.
+# The network rule: ROS 2 stays on loopback. Unless ROS_DOMAIN_ID is given, every shell of
+# this checkout shares one domain id (derived from the checkout's path), so `make up` in one
+# shell and `ros2 service call` in another meet, while another checkout (CI's clone, say) gets
+# its own. Test runs and `make demo` pick a domain of their own on top of this.
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export FASTRTPS_DEFAULT_PROFILES_FILE="$LANG2LTL2_ROOT/config/fastdds_loopback.xml"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 if [ -z "${ROS_DOMAIN_ID:-}" ]; then
-  ROS_DOMAIN_ID=$(( ($$ % 100) + 1 ))
+  ROS_DOMAIN_ID=$(( ($(printf '%s' "$LANG2LTL2_ROOT" | cksum | cut -d' ' -f1) % 100) + 1 ))
   export ROS_DOMAIN_ID
 fi
 # Models ship in registry packages; nothing may be fetched at run time.

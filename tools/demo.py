@@ -116,6 +116,10 @@ def main() -> int:
     args = parser.parse_args()
     if os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") != "LOCALHOST":
         raise SystemExit("demo: run 'source env.sh' first (loopback-only ROS settings)")
+    # A domain of its own, so the demo never meets a graph already running from `make up`.
+    shared = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    own = 1 + os.getpid() % 100
+    os.environ["ROS_DOMAIN_ID"] = str(own if own != shared else own % 100 + 1)
     log_dir = ROOT / "out" / "demo_logs"
     launcher = start_graph(log_dir)
     try:

@@ -43,7 +43,8 @@ class NodeProcess:
 
 
 def _die_with_parent() -> None:
-    """In the child: ask the kernel to SIGKILL us when the launcher dies."""
+    """In the child: ask the kernel to SIGKILL us when the launcher dies; take SIGINT."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     libc = ctypes.CDLL("libc.so.6", use_errno=True)
     libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
 
@@ -192,6 +193,8 @@ def main(argv: list[str] | None = None) -> int:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, on_signal)
+    # Also when started from a non-interactive shell's background, which ignores SIGINT.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         start(nodes, args.log_dir)
         seconds = wait_ready(nodes, args.ready_timeout)

@@ -145,7 +145,9 @@ class RemoteTranslator:
             from lang2ltl2_grounding.core.lt.dataset import load_dataset
             from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
 
-            self._retriever = RetrievalTranslator(self._examples or load_dataset())
+            pool = self._examples or load_dataset()
+            unique = list({example.utterance: example for example in pool}.values())
+            self._retriever = RetrievalTranslator(unique)  # no duplicate in-context examples
         return self._retriever
 
     def _post(self, messages: list[dict[str, str]]) -> str:
