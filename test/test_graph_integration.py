@@ -54,6 +54,7 @@ def test_topic_pub_yields_a_plan_in_the_right_order(
     assert result.returncode == 0, result.stdout + result.stderr
     grounded = topics.wait_for("/grounded_ltl", lambda m: m.command == HEADLINE)
     assert grounded.success, grounded.error
+    assert grounded.map_name == "boston"
     assert are_equivalent(grounded.ltl, "F(panera_bread & F jiaho_supermarket) & "
                                         "G !happy_lamb_hot_pot")
     plan = topics.wait_for("/plan", lambda m: m.command == HEADLINE)

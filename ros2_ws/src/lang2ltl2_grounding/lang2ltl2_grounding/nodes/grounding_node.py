@@ -18,6 +18,7 @@ from typing import Any
 import rclpy
 from geometry_msgs.msg import PoseStamped
 from lang2ltl2_msgs.msg import GroundedLTL
+from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import (
     GroundCommand,
     GroundReferringExpressions,
@@ -29,6 +30,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from semantic_map.qos import MAP_QOS, MAP_TOPIC
 from std_msgs.msg import String
 
 from lang2ltl2_grounding.conversions import (
@@ -79,6 +81,9 @@ class GroundingNode(Node):
         self._spg = self.create_client(
             GroundSpatialPredicate, self.config.spg_service, callback_group=self._clients_group)
         self._robot_position = PoseStamped().pose.position
+        self._map_name = ""
+        self.create_subscription(
+            SemanticMapMsg, MAP_TOPIC, self._on_map, MAP_QOS, callback_group=self._state_group)
         self.create_subscription(
             PoseStamped, "/robot_pose", self._on_pose, POSE_QOS, callback_group=self._state_group)
         self._publisher = self.create_publisher(GroundedLTL, "/grounded_ltl", COMMAND_QOS)
@@ -106,6 +111,9 @@ class GroundingNode(Node):
             executor_threads=int(declare(
                 "executor_threads", 4, "threads of the node's MultiThreadedExecutor")),
         )
+
+    def _on_map(self, message: SemanticMapMsg) -> None:
+        self._map_name = message.name
 
     def _on_pose(self, message: PoseStamped) -> None:
         self._robot_position = message.pose.position
@@ -171,7 +179,7 @@ class GroundingNode(Node):
         return GroundingResult(
             command=text, lifted_command=lifted.lifted_command, lifted_ltl=lifted_ltl,
             ltl=ground_formula(lifted_ltl, groundings), predicates=lifted.predicates,
-            groundings=tuple(groundings))
+            groundings=tuple(groundings), map_name=self._map_name)
 
     async def _call(self, client: Any, request: Any, step: str) -> Any:
         """Call a module node's service; raise StepError with its error or on timeout."""
