@@ -8,7 +8,7 @@ memory of planning on the largest grid. Automata are cached per formula (as in t
 untimed warm-up call per formula translates it; the table times planning proper (product build
 and search, including the diagnosis of refusals).
 
-    cd /work/main && source env.sh && python bench/bench_planner.py
+    source env.sh && python bench/bench_planner.py
     python bench/bench_planner.py --sizes 175 1000 --repeats 5      # quicker
 """
 
@@ -31,9 +31,8 @@ sys.path.insert(0, str(ROOT / "ros2_ws" / "src" / "apmdp_planner"))
 from apmdp_planner.core.planner import plan_task  # noqa: E402
 from apmdp_planner.core.street_grid import street_grid  # noqa: E402
 
-TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
-if not TEMPLATES.exists():
-    TEMPLATES = ROOT / "data" / "lang2ltl" / "pattern_templates.csv"
+#: The repository's copy of the Lang2LTL data (data/lang2ltl, with its attribution).
+TEMPLATES = ROOT / "data" / "lang2ltl" / "pattern_templates.csv"
 
 
 def ground(lifted: str, mapping: dict[str, str]) -> str:

@@ -12,9 +12,8 @@ from apmdp_planner.core import ltl
 from apmdp_planner.core.planner import WaypointGraph
 
 ROOT = Path(__file__).resolve().parents[4]
-TEMPLATES = Path("/work/shared/datasets/lang2ltl/pattern_templates.csv")
-if not TEMPLATES.exists():
-    TEMPLATES = ROOT / "data" / "lang2ltl" / "pattern_templates.csv"
+#: The repository's copy of the Lang2LTL data (data/lang2ltl, with its attribution).
+TEMPLATES = ROOT / "data" / "lang2ltl" / "pattern_templates.csv"
 BOSTON = ROOT / "ros2_ws" / "src" / "semantic_map" / "maps" / "boston"
 #: The ROS domain of this test run (the repository conftest sets ROS_DOMAIN_ID per run).
 TEST_DOMAIN_ID = int(os.environ.get("ROS_DOMAIN_ID", str(1 + os.getpid() % 100)))

@@ -1,7 +1,7 @@
 """Train the SRER span tagger on synthetic commands and report held-out accuracy.
 
     python -m lang2ltl2_grounding.core.srer.train \
-        [--data-dir ../shared/datasets/lang2ltl] [--out lang2ltl2_grounding/models/srer]
+        [--data-dir data/lang2ltl] [--out lang2ltl2_grounding/models/srer]
 
 Writes ``tagger.pt`` + ``tagger.pt.sha256`` (the model), ``held_out.jsonl`` (the evaluation
 commands: held-out lifted utterances filled with held-out cities' names and object nouns) and
@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import os
 import random
 import time
 from collections.abc import Sequence
@@ -26,10 +25,10 @@ __all__ = ["evaluate", "main", "train"]
 
 
 def _default_data_dir() -> Path:
-    """Return ../shared/datasets/lang2ltl next to the repository (DESIGN.md's location)."""
-    root = os.environ.get("LANG2LTL2_ROOT")
-    base = Path(root) if root else Path(__file__).resolve().parents[6]
-    return (base / ".." / "shared" / "datasets" / "lang2ltl").resolve()
+    """Return the repository's copy of the Lang2LTL data (data/lang2ltl)."""
+    from semantic_map.core.paths import lang2ltl_data_folder
+
+    return lang2ltl_data_folder()
 
 
 def _tags(example: Example) -> list[int]:
