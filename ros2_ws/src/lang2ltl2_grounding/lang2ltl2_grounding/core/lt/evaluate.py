@@ -163,6 +163,7 @@ def run_evaluation(
     needs_main = split in ("utterance", "new", "all")
     translator = EmbeddedTranslator(model_dir) if needs_main else None
     if split in ("utterance", "all"):
+        assert translator is not None
         test = utterance_split(examples, 0).test
         results.append(evaluate("utterance split seed 0 test (embedded)",
                                 translator.translate_batch, test))
@@ -184,6 +185,7 @@ def run_evaluation(
             results.append(evaluate("formula holdout test (retrieval)",
                                     baseline.translate_batch, holdout.test))
     if split in ("new", "all"):
+        assert translator is not None
         results.append(evaluate("new phrasings (embedded)", translator.translate_batch,
                                 load_new_phrasings()))
     return results

@@ -73,7 +73,7 @@ class Vocabulary:
 
 
 def _stems(word: str) -> list[str]:
-    candidates = []
+    candidates: list[str] = []
     for suffix, replacements in (
         ("ies", ("y",)), ("ing", ("", "e")), ("ed", ("", "e")), ("es", ("", "e")),
         ("s", ("",)), ("ly", ("",)),

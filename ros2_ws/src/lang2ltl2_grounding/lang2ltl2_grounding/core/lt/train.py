@@ -111,7 +111,7 @@ def _batches(
     """Shuffle, bucket by target length (less padding), and shuffle the batch order."""
     rng.shuffle(pairs)
     window = batch_size * 20
-    batches = []
+    batches: list[list[tuple[str, tuple[str, ...]]]] = []
     for start in range(0, len(pairs), window):
         block = sorted(pairs[start: start + window], key=lambda pair: len(pair[1]))
         batches.extend(block[i: i + batch_size] for i in range(0, len(block), batch_size))
