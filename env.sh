@@ -52,3 +52,5 @@ if [ -z "${ROS_DOMAIN_ID:-}" ]; then
 fi
 # Models ship in registry packages; nothing may be fetched at run time.
 export HF_HUB_OFFLINE=1 TRANSFORMERS_OFFLINE=1
+# No "Loading weights" progress bar on every model load (nodes' logs, the CLI's stderr).
+export HF_HUB_DISABLE_PROGRESS_BARS=1
