@@ -116,11 +116,39 @@ class TopicRecorder:
             time.sleep(0.05)
         raise TimeoutError(f"no matching message on {topic} within {timeout_s} s")
 
-    def subscribed(self, topic: str, timeout_s: float = 30.0) -> None:
-        """Wait until some publisher on topic is matched (discovery done)."""
+    def handshake(self, timeout_s: float = 60.0) -> None:
+        """Make sure every recorded topic delivers to us before a test publishes commands.
+
+        Discovery matches each publisher/subscription pair on its own, so seeing one topic's
+        publisher says nothing of another's. This publishes an empty command (which the graph
+        answers with a refusal on /grounded_ltl and on /plan) until the answer has arrived on
+        every recorded topic, then forgets the probe's messages.
+        """
+        from lang2ltl2_grounding.qos import COMMAND_QOS
+        from std_msgs.msg import String
+
+        publisher = self.node.create_publisher(String, "/nl_command", COMMAND_QOS)
+        answered = [t for t in ("/grounded_ltl", "/plan") if t in self.received]
         deadline = time.monotonic() + timeout_s
-        while self.node.count_publishers(topic) == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        try:
+            while time.monotonic() < deadline:
+                if publisher.get_subscription_count() > 0:
+                    publisher.publish(String(data=""))
+                    probe_deadline = time.monotonic() + 2.0
+                    while time.monotonic() < probe_deadline:
+                        with self._lock:
+                            if all(any(m.command == "" for m in self.received[t])
+                                   for t in answered):
+                                for topic in answered:
+                                    self.received[topic] = [
+                                        m for m in self.received[topic] if m.command != ""]
+                                return
+                        time.sleep(0.05)
+                else:
+                    time.sleep(0.05)
+            raise TimeoutError(f"no answer to the probe command on {answered} in {timeout_s} s")
+        finally:
+            self.node.destroy_publisher(publisher)
 
     def close(self) -> None:
         """Shut the private context down."""
@@ -133,9 +161,10 @@ class TopicRecorder:
 
 
 def recorder(topics: dict[str, Any]) -> Iterator[TopicRecorder]:
-    """Yield a TopicRecorder and close it afterwards (for pytest fixtures)."""
+    """Yield a TopicRecorder, matched to the graph (handshake), and close it afterwards."""
     rec = TopicRecorder(topics)
     try:
+        rec.handshake()
         yield rec
     finally:
         rec.close()

@@ -47,7 +47,6 @@ def test_bag_has_inputs_and_outputs(recorded: dict[str, list]) -> None:
 
 def test_replay_reproduces_recorded_outputs(
         recorded: dict[str, list], live: TopicRecorder) -> None:
-    live.subscribed("/grounded_ltl")
     result = ros2("bag", "play", str(BAG), "--topics", "/nl_command", "--wait-for-subscribers",
                   timeout_s=120)
     assert result.returncode == 0, result.stdout + result.stderr
