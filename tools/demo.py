@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
 DEFAULT_COMMAND = (
     "go to Panera Bread and then the supermarket, and always avoid Happy Lamb Hot Pot")
 
@@ -38,27 +39,23 @@ def start_graph(log_dir: Path) -> subprocess.Popen[str]:
 
 def run_user(command: str, timeout_s: float) -> int:
     """Ground the command, then execute it; print what happens. Return an exit code."""
-    import rclpy
+    from graph_client import TopicRecorder
     from lang2ltl2_grounding.qos import COMMAND_QOS
     from lang2ltl2_msgs.msg import GroundedLTL, Plan, TaskStatus
     from lang2ltl2_msgs.srv import GroundCommand
     from std_msgs.msg import String
 
-    rclpy.init()
-    node = rclpy.create_node("demo_user")
-    received: dict[str, object] = {}
-    statuses: list[TaskStatus] = []
-    node.create_subscription(
-        GroundedLTL, "/grounded_ltl", lambda m: received.setdefault("grounded", m), COMMAND_QOS)
-    node.create_subscription(Plan, "/plan", lambda m: received.setdefault("plan", m), COMMAND_QOS)
-    node.create_subscription(TaskStatus, "/task_status", statuses.append, COMMAND_QOS)
-    publisher = node.create_publisher(String, "/nl_command", COMMAND_QOS)
+    user = TopicRecorder({"/grounded_ltl": GroundedLTL, "/plan": Plan,
+                          "/task_status": TaskStatus})
     try:
-        client = node.create_client(GroundCommand, "/ground_command")
+        user.handshake()  # every topic we follow is matched before the command is sent
+        client = user.node.create_client(GroundCommand, "/ground_command")
         client.wait_for_service(timeout_sec=timeout_s)
         print(f"\nuser: {command}")
         future = client.call_async(GroundCommand.Request(command=command))
-        rclpy.spin_until_future_complete(node, future, timeout_sec=timeout_s)
+        deadline = time.monotonic() + timeout_s
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.05)
         response = future.result()
         if response is None or not response.success:
             print(f"demo: grounding failed: {response.error if response else 'no answer'}")
@@ -73,30 +70,27 @@ def run_user(command: str, timeout_s: float) -> int:
             print(f"  {grounding.symbol} = {grounding.expression!r:40} -> "
                   f"{grounding.landmark_id} (score {grounding.score:.2f}; top-3: {top})")
 
-        deadline = time.monotonic() + timeout_s
-        while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.1)
+        publisher = user.node.create_publisher(String, "/nl_command", COMMAND_QOS)
         publisher.publish(String(data=command))
         print("\nexecuting: published the command on /nl_command")
-        while time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.1)
-            if any(s.state in (TaskStatus.DONE, TaskStatus.ABORTED) for s in statuses):
-                break
-        plan = received.get("plan")
-        if not isinstance(plan, Plan):
+        try:
+            plan = user.wait_for("/plan", lambda m: m.command == command, timeout_s)
+        except TimeoutError:
             print("demo: no /plan received in time")
             return 1
         if not plan.feasible:
             print(f"demo: the planner refused the task: {plan.reason}")
             return 1
         print(f"plan: {len(plan.waypoints)} waypoints, cost {plan.cost:.1f} m"
-              + (f", then repeat {plan.cycle}" if plan.is_lasso else ""))
+              + (f", then repeat {list(plan.cycle)}" if plan.is_lasso else ""))
         for label in plan.labels:
             if label.propositions:
                 print(f"  at {label.waypoint_id}: {', '.join(label.propositions)}")
-        final = next((s for s in statuses if s.state in (TaskStatus.DONE, TaskStatus.ABORTED)),
-                     None)
-        if final is None:
+        try:
+            final = user.wait_for(
+                "/task_status", lambda m: m.ltl == plan.ltl and m.state in (
+                    TaskStatus.DONE, TaskStatus.ABORTED), timeout_s)
+        except TimeoutError:
             print("demo: the base did not finish in time")
             return 1
         print(f"executed waypoints: {' -> '.join(final.visited)}")
@@ -104,8 +98,7 @@ def run_user(command: str, timeout_s: float) -> int:
               f"({final.progress}) {final.message}")
         return 0 if final.state == TaskStatus.DONE else 1
     finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+        user.close()
 
 
 def main() -> int:
