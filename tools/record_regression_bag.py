@@ -20,8 +20,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "test"))
+sys.path.insert(0, str(ROOT / "tools"))
 
-from graph_fixture import TopicRecorder, start_graph, stop_graph  # noqa: E402
+from graph_client import TopicRecorder  # noqa: E402
+from graph_fixture import start_graph, stop_graph  # noqa: E402
 
 DEFAULT_COMMANDS = ROOT / "bags" / "regression_commands.txt"
 TOPICS = ["/nl_command", "/grounded_ltl", "/plan"]
