@@ -2,30 +2,19 @@
 
 from __future__ import annotations
 
-import os
 import threading
 import time
-from collections.abc import Iterator
-from pathlib import Path
+from collections.abc import Callable
+from typing import Any
 
-import pytest
-
-# The network rule: a domain of this run's own, loopback only, set before rclpy is imported.
-os.environ["ROS_DOMAIN_ID"] = os.environ.get(
-    "LANG2LTL2_TEST_DOMAIN_ID", str(1 + os.getpid() % 100))
-os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(
-    Path(__file__).resolve().parents[4] / "config" / "fastdds_loopback.xml")
-DOMAIN_ID = int(os.environ["ROS_DOMAIN_ID"])
-
-import rclpy  # noqa: E402
-from lang2ltl2_grounding.nodes.reg_node import RegNode  # noqa: E402
-from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg  # noqa: E402
-from lang2ltl2_msgs.srv import GroundReferringExpressions  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from semantic_map.conversions import map_to_msg  # noqa: E402
-from semantic_map.core.model import Landmark, SemanticMap, Waypoint  # noqa: E402
-from semantic_map.qos import MAP_QOS  # noqa: E402
+import rclpy
+from lang2ltl2_grounding.nodes.reg_node import RegNode
+from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
+from lang2ltl2_msgs.srv import GroundReferringExpressions
+from rclpy.executors import SingleThreadedExecutor
+from semantic_map.conversions import map_to_msg
+from semantic_map.core.model import Landmark, SemanticMap, Waypoint
+from semantic_map.qos import MAP_QOS
 
 
 def _small_map() -> SemanticMap:
@@ -40,23 +29,8 @@ def _small_map() -> SemanticMap:
     return SemanticMap("small", waypoints, [], landmarks)
 
 
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=DOMAIN_ID)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def _call(client, request, timeout: float = 30.0):  # noqa: ANN001, ANN202
-    future = client.call_async(request)
-    done = threading.Event()
-    future.add_done_callback(lambda _: done.set())
-    assert done.wait(timeout), "no answer from /reg/ground"
-    return future.result()
-
-
-def test_reg_node_ranks_after_the_map_arrives(context: rclpy.context.Context) -> None:
+def test_reg_node_ranks_after_the_map_arrives(
+        context: rclpy.context.Context, call_service: Callable[..., Any]) -> None:
     node = RegNode(context=context)
     helper = rclpy.create_node("reg_test_helper", context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -68,7 +42,7 @@ def test_reg_node_ranks_after_the_map_arrives(context: rclpy.context.Context) ->
         client = helper.create_client(GroundReferringExpressions, "/reg/ground")
         assert client.wait_for_service(timeout_sec=10.0)
         request = GroundReferringExpressions.Request(expressions=["the supermarket"], top_k=2)
-        answer = _call(client, request)
+        answer = call_service(client, request, timeout=30.0)
         assert not answer.success and "no map received yet" in answer.error
 
         publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
@@ -80,17 +54,19 @@ def test_reg_node_ranks_after_the_map_arrives(context: rclpy.context.Context) ->
 
         request = GroundReferringExpressions.Request(
             expressions=["the supermarket", "Panera Bread"], top_k=2)
-        answer = _call(client, request)
+        answer = call_service(client, request, timeout=30.0)
         assert answer.success, answer.error
         assert [r.expression for r in answer.results] == ["the supermarket", "Panera Bread"]
         assert answer.results[0].candidates[0].landmark_id == "jiaho_supermarket"
         assert answer.results[1].candidates[0].landmark_id == "panera_bread"
         assert len(answer.results[0].candidates) == 2
 
-        answer = _call(client, GroundReferringExpressions.Request(expressions=["the moon"]))
+        answer = call_service(
+            client, GroundReferringExpressions.Request(expressions=["the moon"]), timeout=30.0)
         assert not answer.success and "matches 'the moon'" in answer.error
 
-        answer = _call(client, GroundReferringExpressions.Request(expressions=["the bank"]))
+        answer = call_service(
+            client, GroundReferringExpressions.Request(expressions=["the bank"]), timeout=30.0)
         assert answer.success and answer.results[0].candidates[0].landmark_id == "citibank"
         assert len(answer.results[0].candidates) == 3  # top_k 0: the default 10, 3 landmarks
     finally:

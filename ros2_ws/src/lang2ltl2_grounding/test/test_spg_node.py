@@ -2,34 +2,24 @@
 
 from __future__ import annotations
 
-import os
 import threading
 import time
-from collections.abc import Iterator
-from pathlib import Path
+from collections.abc import Callable
+from typing import Any
 
 import pytest
-
-# The network rule: a domain of this run's own, loopback only, set before rclpy is imported.
-os.environ["ROS_DOMAIN_ID"] = os.environ.get(
-    "LANG2LTL2_TEST_DOMAIN_ID", str(1 + os.getpid() % 100))
-os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = str(
-    Path(__file__).resolve().parents[4] / "config" / "fastdds_loopback.xml")
-DOMAIN_ID = int(os.environ["ROS_DOMAIN_ID"])
-
-import rclpy  # noqa: E402
-from geometry_msgs.msg import Point  # noqa: E402
-from lang2ltl2_grounding.nodes.spg_node import SpgNode  # noqa: E402
-from lang2ltl2_msgs.msg import CandidateList, LandmarkCandidate  # noqa: E402
-from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg  # noqa: E402
-from lang2ltl2_msgs.msg import SpatialPredicate as SpatialPredicateMsg  # noqa: E402
-from lang2ltl2_msgs.srv import GroundSpatialPredicate  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
-from semantic_map.conversions import map_to_msg  # noqa: E402
-from semantic_map.core.model import Landmark, SemanticMap, Waypoint  # noqa: E402
-from semantic_map.qos import MAP_QOS  # noqa: E402
+import rclpy
+from geometry_msgs.msg import Point
+from lang2ltl2_grounding.nodes.spg_node import SpgNode
+from lang2ltl2_msgs.msg import CandidateList, LandmarkCandidate
+from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
+from lang2ltl2_msgs.msg import SpatialPredicate as SpatialPredicateMsg
+from lang2ltl2_msgs.srv import GroundSpatialPredicate
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from semantic_map.conversions import map_to_msg
+from semantic_map.core.model import Landmark, SemanticMap, Waypoint
+from semantic_map.qos import MAP_QOS
 
 
 def _map() -> SemanticMap:
@@ -41,22 +31,6 @@ def _map() -> SemanticMap:
     waypoints = {"w0": Waypoint("w0", 0.0, 0.0), "w1": Waypoint("w1", 10.0, 0.0),
                  "w2": Waypoint("w2", -10.0, 0.0)}
     return SemanticMap("cars", waypoints, [], landmarks)
-
-
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=DOMAIN_ID)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-def _call(client, request, timeout: float = 20.0):  # noqa: ANN001, ANN202
-    future = client.call_async(request)
-    done = threading.Event()
-    future.add_done_callback(lambda _: done.set())
-    assert done.wait(timeout), "no answer from /spg/ground"
-    return future.result()
 
 
 def _request(robot_y: float) -> GroundSpatialPredicate.Request:
@@ -72,7 +46,8 @@ def _request(robot_y: float) -> GroundSpatialPredicate.Request:
         robot_position=Point(x=0.0, y=robot_y, z=0.0))
 
 
-def test_spg_node_grounds_after_the_map_arrives(context: rclpy.context.Context) -> None:
+def test_spg_node_grounds_after_the_map_arrives(
+        context: rclpy.context.Context, call_service: Callable[..., Any]) -> None:
     node = SpgNode(context=context, parameter_overrides=[Parameter("max_distance_m", value=30.0)])
     helper = rclpy.create_node("spg_test_helper", context=context)
     executor = SingleThreadedExecutor(context=context)
@@ -83,7 +58,7 @@ def test_spg_node_grounds_after_the_map_arrives(context: rclpy.context.Context) 
     try:
         client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
         assert client.wait_for_service(timeout_sec=10.0)
-        answer = _call(client, _request(-20.0))
+        answer = call_service(client, _request(-20.0))
         assert not answer.success and "no map received yet" in answer.error
 
         publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
@@ -94,20 +69,20 @@ def test_spg_node_grounds_after_the_map_arrives(context: rclpy.context.Context) 
         assert node.grounder is not None, "the spg node did not receive the latched map"
         assert node.grounder.max_distance_m == 30.0
 
-        answer = _call(client, _request(-20.0))  # robot south, looking north: right is east
+        answer = call_service(client, _request(-20.0))  # robot south, looking north: right is east
         assert answer.success, answer.error
         assert answer.grounding.landmark_id == "car_east"
         assert answer.grounding.score == pytest.approx(0.8 * 0.7)
 
-        answer = _call(client, _request(20.0))  # robot north, looking south: right is west
+        answer = call_service(client, _request(20.0))  # robot north, looking south: right is west
         assert answer.success and answer.grounding.landmark_id == "car_west"
 
         bad = _request(20.0)
         bad.figure_candidates.candidates = [LandmarkCandidate(landmark_id="car_east", score=0.9)]
-        answer = _call(client, bad)
+        answer = call_service(client, bad)
         assert not answer.success and "right of" in answer.error and "'car'" in answer.error
 
-        answer = _call(client, _request(20.0))  # the node still answers
+        answer = call_service(client, _request(20.0))  # the node still answers
         assert answer.success
     finally:
         executor.shutdown()

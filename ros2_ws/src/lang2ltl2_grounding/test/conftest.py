@@ -1,0 +1,38 @@
+"""Node-tier fixtures of the grounding package's tests.
+
+The network rule (own ROS_DOMAIN_ID per run, loopback-only Fast DDS, localhost discovery) is
+set for every test run by the repository's conftest.py before rclpy is imported.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import pytest
+import rclpy
+
+
+@pytest.fixture()
+def context() -> Iterator[rclpy.context.Context]:
+    """A private rclpy context in this test run's own domain."""
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
+    yield ctx
+    rclpy.try_shutdown(context=ctx)
+
+
+def _call_service(client: Any, request: Any, timeout: float = 20.0) -> Any:
+    future = client.call_async(request)
+    done = threading.Event()
+    future.add_done_callback(lambda _: done.set())
+    assert done.wait(timeout), f"no answer from {client.srv_name}"
+    return future.result()
+
+
+@pytest.fixture()
+def call_service() -> Callable[..., Any]:
+    """Call a service from a client spun by another thread; fail the test on no answer."""
+    return _call_service
