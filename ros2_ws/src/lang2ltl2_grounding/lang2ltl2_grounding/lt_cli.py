@@ -5,7 +5,8 @@
     lang2ltl2 translate --batch FILE|-      one lifted command a line in; one JSON object a
                                             line out, in order, with lifted_ltl or error
     lang2ltl2 lt train [--out DIR] [--epochs N] [--split utterance|formula|both]
-    lang2ltl2 lt eval [--split utterance|formula|new|all]
+                       [--split-seed N]
+    lang2ltl2 lt eval [--split utterance|formula|new|all] [--seed N --model-dir DIR]
 
 Exit status: 0 success; 1 the (single) command could not be translated; 2 bad usage, an
 unreadable batch file, or unusable model files. A batch run exits 0 once every line has its
@@ -18,6 +19,7 @@ import argparse
 import json
 import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -62,6 +64,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--split", choices=("utterance", "formula", "both"), default="utterance",
                        help="utterance: the shipped model; formula: the formula-holdout model "
                             "used by 'lt eval --split formula'; both: one after the other")
+    train.add_argument("--split-seed", type=int, choices=range(5), default=0, metavar="N",
+                       help="utterance split seed 0-4 (default 0: the shipped model; others "
+                            "only to measure the recipe on the other splits)")
     train.add_argument("--threads", type=int, default=1,
                        help="torch threads (1 makes the run reproducible; default 1)")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -71,6 +76,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Evaluate the shipped LT models by Spot formula equivalence.")
     evaluate.add_argument("--split", choices=("utterance", "formula", "new", "all"),
                           default="all", help="which evaluation (default all)")
+    evaluate.add_argument("--seed", type=int, choices=range(5), default=0, metavar="N",
+                          help="utterance split seed 0-4 (default 0); the model must have "
+                               "been trained on it ('lt train --split-seed N')")
     evaluate.add_argument("--model-dir", type=Path, default=None,
                           help="folder with the weights (default: the shipped ones)")
     evaluate.add_argument("--no-retrieval", action="store_true",
@@ -152,9 +160,9 @@ def _run_train(args: argparse.Namespace) -> int:
 
     splits = ("utterance", "formula") if args.split == "both" else (args.split,)
     for split in splits:
-        options = TrainingOptions(split=split, threads=args.threads)
+        options = TrainingOptions(split=split, threads=args.threads, split_seed=args.split_seed)
         if args.epochs is not None:
-            options = TrainingOptions(split=split, threads=args.threads, epochs=args.epochs)
+            options = replace(options, epochs=args.epochs)
         name = CHECKPOINT_NAME if split == "utterance" else FORMULA_CHECKPOINT_NAME
         try:
             train(args.out, options, progress=not args.no_progress, checkpoint_name=name)
@@ -169,8 +177,9 @@ def _run_eval(args: argparse.Namespace) -> int:
     from lang2ltl2_grounding.core.lt.evaluate import format_table, run_evaluation
 
     try:
-        results = run_evaluation(args.split, args.model_dir, retrieval=not args.no_retrieval)
-    except (GroundingError, FileNotFoundError) as error:
+        results = run_evaluation(args.split, args.model_dir, retrieval=not args.no_retrieval,
+                                 seed=args.seed)
+    except (GroundingError, FileNotFoundError, ValueError) as error:
         print(f"lang2ltl2 lt eval: {error}", file=sys.stderr)
         return 2
     print(format_table(results))

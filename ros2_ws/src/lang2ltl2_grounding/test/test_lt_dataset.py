@@ -14,6 +14,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     default_data_dir,
     formula_split,
     load_dataset,
+    renamed_utterance,
     symbols_in_order,
     tokenize,
     utterance_split,
@@ -72,11 +73,15 @@ def test_tokenize_normalizes() -> None:
 
 def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # noqa: ANN001
     split = utterance_split(examples, 0)
-    pairs = augment(split.train, seed=3, compositions=300)
+    held_out = [e.utterance for e in (*split.validation, *split.test)]
+    pairs = augment(split.train, seed=3, compositions=300, templates=400, exclude=held_out)
     test_utterances = {e.utterance for e in split.test}
+    train_utterances = {e.utterance for e in split.train}
     compositions = 0
+    held_out_renamed = {renamed_utterance(text) for text in held_out}
     for text, prefix in pairs:
         assert text not in test_utterances
+        assert renamed_utterance(text) not in held_out_renamed
         formula = prefix_to_infix(list(prefix))
         used = set(atomic_propositions(formula))
         assert used <= set(SYMBOLS)
@@ -85,4 +90,10 @@ def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # no
                 conj in text for conj in ("and also", "; also", "while")):
             compositions += 1
     assert compositions > 20
-    assert augment(split.train, seed=3, compositions=300) == pairs  # seeded
+    plain = augment(split.train, seed=3, compositions=300)
+    added = len(pairs) - len(plain)  # the generated commands come on top, a few dropped
+    assert 350 <= added <= 400
+    generated = [text for text, _ in pairs[:added]]
+    assert sum(text in train_utterances for text in generated) < 40
+    assert augment(split.train, seed=3, compositions=300, templates=400,
+                   exclude=held_out) == pairs  # seeded

@@ -6,8 +6,14 @@ import torch
 from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lang2ltl2_grounding.core.lt.decoding import can_finish, greedy_decode, token_mask
-from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY, expand
+from lang2ltl2_grounding.core.lt.decoding import ANY, can_finish, greedy_decode, token_mask
+from lang2ltl2_grounding.core.lt.macros import (
+    CHAIN_MACROS,
+    COUNT_MACROS,
+    TOKEN_ARITY,
+    compress,
+    expand,
+)
 from lang2ltl2_grounding.core.lt.model import target_vocabulary
 
 VOCABULARY = target_vocabulary()
@@ -46,8 +52,11 @@ def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
         assert {t for t in row.tokens if t in "abcdh"} == set(symbols)
         assert all(t in TOKEN_ARITY or t in symbols for t in row.tokens)
         for index, token in enumerate(row.tokens):  # macro operands are symbols
-            for operand in row.tokens[index + 1: index + 1 + MACRO_ARITY.get(token, 0)]:
-                assert operand in symbols, row.tokens
+            if token in COUNT_MACROS:
+                assert row.tokens[index + 1] in symbols, row.tokens
+            if token in CHAIN_MACROS:
+                assert row.tokens[index + 1] in symbols, row.tokens
+                assert row.tokens[index + 2] in symbols | {token}, row.tokens
         assert 0.0 <= row.confidence <= 1.0
 
 
@@ -69,25 +78,58 @@ def test_can_finish() -> None:
     assert can_finish(1, 1, 1)
     assert not can_finish(1, 3, 4)  # needs & & x y z = 5 tokens
     assert can_finish(1, 3, 5)
+    assert not can_finish(1, 3, 10, can_grow=False)  # one symbol slot cannot take three
+
+
+def test_chains_keep_their_symbols_distinct() -> None:
+    """After ``#seq a``, the chain may go on with #seq or end, but never with a again."""
+    vocabulary = VOCABULARY.tokens
+    stack = (("rest", "#seq", frozenset({"a"})),)
+    mask = dict(zip(vocabulary, token_mask(vocabulary, stack, frozenset({"b", "c"}),
+                                           frozenset({"a", "b", "c"}), 10), strict=True))
+    assert mask["#seq"] and not mask["a"] and not mask["#ord"] and not mask["&"]
+    assert not mask["b"] and not mask["c"]  # ending now would leave a symbol out
+    stack = (("rest", "#seq", frozenset({"a", "b"})),)
+    mask = dict(zip(vocabulary, token_mask(vocabulary, stack, frozenset({"c"}),
+                                           frozenset({"a", "b", "c"}), 10), strict=True))
+    assert mask["c"] and not mask["#seq"] and not mask["a"]
+
+
+def test_chain_macros_need_two_symbols() -> None:
+    mask = dict(zip(VOCABULARY.tokens, token_mask(
+        VOCABULARY.tokens, (ANY,), frozenset({"a"}), frozenset({"a"}), 10), strict=True))
+    assert not any(mask[m] for m in CHAIN_MACROS) and mask["#atmost2"] and mask["F"]
 
 
 def test_token_mask_forbids_finishing_without_every_symbol() -> None:
     mask = dict(zip(VOCABULARY.tokens, token_mask(
-        VOCABULARY.tokens, need=1, missing={"a", "b"}, allowed_symbols={"a", "b"},
-        remaining=10), strict=True))
+        VOCABULARY.tokens, (ANY,), missing=frozenset({"a", "b"}),
+        allowed_symbols=frozenset({"a", "b"}), remaining=10), strict=True))
     assert not mask["a"] and not mask["b"] and mask["&"] and not mask["c"]
     assert not mask["<pad>"] and not mask["<bos>"]
 
 
 def test_macros_round_trip_on_the_dataset() -> None:
-    from lang2ltl2_grounding.core.lt.dataset import load_dataset
-    from lang2ltl2_grounding.core.lt.macros import compress
+    from lang2ltl2_grounding.core.lt.dataset import is_consistent, load_dataset
 
     for example in load_dataset():
         compressed = compress(example.prefix)
         assert expand(compressed) == example.prefix
+        if not is_consistent(example):
+            continue
         if example.pattern.endswith("restricted_avoidance") and example.nprops > 1:
             assert len(compressed) == 2, compressed
-    assert expand(("#atmost1", "F", "b")) == (
-        "!", "F", "&", "F", "b", "U", "F", "b", "&", "!", "F", "b", "U", "!", "F", "b", "F",
-        "F", "b")
+        if example.pattern in CHAIN_MACROS.values() and example.nprops > 1:
+            # one chain: 2n - 1 tokens, the pattern's macro n - 1 times
+            assert len(compressed) == 2 * example.nprops - 1, compressed
+
+
+def test_expand_rejects_formulas_in_macro_operands() -> None:
+    import pytest
+
+    with pytest.raises(ValueError, match="not a symbol"):
+        expand(("#atmost1", "F", "b"))
+    with pytest.raises(ValueError, match="not a symbol"):
+        expand(("#seq", "a", "#ord", "b", "c"))
+    assert expand(("#seq", "a", "#seq", "b", "c")) == (
+        "F", "&", "a", "F", "&", "b", "F", "c")

@@ -6,8 +6,10 @@ notation, 15 temporal patterns.
 
 Splits (all fixed and documented; see ``utterance_split`` and ``formula_split``):
 
-* utterance split, seeds 0-4: the *distinct* utterances are shuffled with ``random.Random(seed)``
-  and cut 80/10/10 into train/validation/test, so no test utterance is ever seen in training.
+* utterance split, seeds 0-4: the distinct utterances, with symbols renamed by first appearance
+  (``renamed_utterance``: what the model sees), are shuffled with ``random.Random(seed)`` and cut
+  80/10/10 into train/validation/test, so no test utterance is ever seen in training, not even
+  with its symbols renamed.
 * formula-holdout split: every row whose (pattern, number of propositions) is in
   ``HELD_OUT_FORMULAS`` is test; the rest is cut 90/10 train/validation (seed 0).
 
@@ -30,6 +32,9 @@ from pathlib import Path
 
 from apmdp_planner.core.ltl import PREFIX_ARITY, prefix_to_infix
 
+from lang2ltl2_grounding.core.lt.patterns import SYMBOLS, SYMMETRIC_PATTERNS
+from lang2ltl2_grounding.core.lt.templates import generate_labelled
+
 __all__ = [
     "DATASET_FILE",
     "HELD_OUT_FORMULAS",
@@ -44,13 +49,12 @@ __all__ = [
     "is_consistent",
     "load_dataset",
     "mention_ordered",
+    "renamed_utterance",
     "symbols_in_order",
     "tokenize",
     "utterance_split",
 ]
 
-#: Lifted symbols, in the order Lang2LTL assigns them.
-SYMBOLS: tuple[str, ...] = ("a", "b", "c", "d", "h")
 #: The five seeds of the utterance split.
 SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
 DATASET_FILE = "symbolic_batch12_noperm.csv"
@@ -95,7 +99,7 @@ class Example:
 
     utterance: str
     prefix: tuple[str, ...]
-    infix: str
+    infix: str  # "" for generated commands (training only; nothing reads it there)
     pattern: str
     nprops: int
 
@@ -197,31 +201,45 @@ def _cut(items: Sequence[str], fractions: Sequence[float]) -> list[set[str]]:
     return [set(items[bounds[i]: bounds[i + 1]]) for i in range(len(fractions))]
 
 
+def renamed_utterance(utterance: str) -> str:
+    """Return the words with symbols renamed by first appearance ("visit b a" -> "visit a b").
+
+    The model only ever sees this form, so the splits are made on it: two commands that differ
+    only in their symbols' names are never on both sides of a split.
+    """
+    tokens = tokenize(utterance)
+    mapping = canonical_symbols(tokens)
+    return " ".join(mapping.get(token, token) for token in tokens)
+
+
 def utterance_split(examples: Sequence[Example], seed: int = 0) -> Split:
-    """Split 80/10/10 on distinct utterances (sorted, then shuffled with ``Random(seed)``)."""
-    utterances = sorted({example.utterance for example in examples})
-    random.Random(seed).shuffle(utterances)
-    train, validation, test = _cut(utterances, (0.8, 0.1, 0.1))
+    """Split 80/10/10 on distinct renamed utterances (sorted, shuffled with ``Random(seed)``)."""
+    keys = sorted({renamed_utterance(example.utterance) for example in examples})
+    random.Random(seed).shuffle(keys)
+    train, validation, test = _cut(keys, (0.8, 0.1, 0.1))
     return Split(
         name=f"utterance-seed{seed}",
-        train=tuple(e for e in examples if e.utterance in train),
-        validation=tuple(e for e in examples if e.utterance in validation),
-        test=tuple(e for e in examples if e.utterance in test),
+        train=tuple(e for e in examples if renamed_utterance(e.utterance) in train),
+        validation=tuple(e for e in examples if renamed_utterance(e.utterance) in validation),
+        test=tuple(e for e in examples if renamed_utterance(e.utterance) in test),
     )
 
 
 def formula_split(examples: Sequence[Example], seed: int = 0) -> Split:
-    """Hold out whole formulas: rows of ``HELD_OUT_FORMULAS`` are test, the rest 90/10."""
+    """Hold out whole formulas: rows of ``HELD_OUT_FORMULAS`` are test, the rest 90/10.
+
+    A row whose renamed utterance is also a test row's is left out of train and validation.
+    """
     test = tuple(e for e in examples if (e.pattern, e.nprops) in HELD_OUT_FORMULAS)
-    test_utterances = {e.utterance for e in test}
-    rest = [e for e in examples if e.utterance not in test_utterances]
-    utterances = sorted({e.utterance for e in rest})
-    random.Random(seed).shuffle(utterances)
-    train, validation = _cut(utterances, (0.9, 0.1))
+    test_keys = {renamed_utterance(e.utterance) for e in test}
+    rest = [e for e in examples if renamed_utterance(e.utterance) not in test_keys]
+    keys = sorted({renamed_utterance(e.utterance) for e in rest})
+    random.Random(seed).shuffle(keys)
+    train, validation = _cut(keys, (0.9, 0.1))
     return Split(
         name="formula-holdout",
-        train=tuple(e for e in rest if e.utterance in train),
-        validation=tuple(e for e in rest if e.utterance in validation),
+        train=tuple(e for e in rest if renamed_utterance(e.utterance) in train),
+        validation=tuple(e for e in rest if renamed_utterance(e.utterance) in validation),
         test=test,
     )
 
@@ -402,8 +420,6 @@ def is_consistent(example: Example) -> bool:
     return _formula_symbols(example.prefix) == set(symbols_in_order(tokenize(example.utterance)))
 
 
-#: Patterns whose formula is symmetric in its symbols (a conjunction over them).
-SYMMETRIC_PATTERNS = frozenset({"visit", "patrolling", "global_avoidance"})
 
 
 def mention_ordered(example: Example) -> Example:
@@ -421,8 +437,8 @@ def mention_ordered(example: Example) -> Example:
         return example
     mapping = dict(zip(slots, order, strict=True))
     prefix = tuple(_rename(example.prefix, mapping))
-    return Example(example.utterance, prefix, prefix_to_infix(list(prefix)), example.pattern,
-                   example.nprops)
+    infix = prefix_to_infix(list(prefix)) if example.infix else ""
+    return Example(example.utterance, prefix, infix, example.pattern, example.nprops)
 
 
 def augment(
@@ -433,6 +449,8 @@ def augment(
     compositions: int = 2000,
     max_target_length: int = 120,
     balance_patterns: bool = False,
+    templates: int = 0,
+    exclude: Iterable[str] = (),
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return (surface text, prefix tokens) pairs for one training epoch.
 
@@ -442,11 +460,25 @@ def augment(
     ever call this on the training part of a split. Inconsistent rows (``is_consistent``) are
     left out; symmetric patterns get their symbols in order of mention (``mention_ordered``).
     With ``balance_patterns``, rows of rare patterns get more paraphrases (up to 4x, so that
-    every pattern has about as many as the most frequent one).
+    every pattern has about as many as the most frequent one). ``templates`` more commands
+    come from the sentence-frame generator (``templates.generate_labelled``, written without
+    looking at the dataset), noised, and join the pool the compositions draw from. Any pair
+    whose renamed words (``renamed_utterance``) equal an ``exclude`` utterance's is dropped:
+    pass the evaluation commands, and none is ever trained on, however it was made.
     """
     rng = random.Random(seed)
     examples = [mention_ordered(example) for example in examples if is_consistent(example)]
     pairs: list[tuple[str, tuple[str, ...]]] = []
+    excluded = {renamed_utterance(text) for text in exclude}
+    generated = [
+        mention_ordered(Example(item.utterance, item.prefix, "", item.pattern,
+                                item.count or len(item.symbols)))
+        for item in generate_labelled(random.Random(seed * 7919 + 1), templates)
+        if renamed_utterance(item.utterance) not in excluded
+    ]
+    for example in generated:
+        text = example.utterance
+        pairs.append((_noise(text, rng) if rng.random() < 0.5 else text, example.prefix))
     counts: dict[str, int] = {}
     for example in examples:
         counts[example.pattern] = counts.get(example.pattern, 0) + 1
@@ -469,7 +501,7 @@ def augment(
             new_tokens = _paraphrase(tokens, rng, 0.5)
             pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
     by_pattern: dict[str, list[Example]] = {}
-    for example in examples:
+    for example in (*examples, *generated):
         by_pattern.setdefault(example.pattern, []).append(example)
     patterns = sorted(by_pattern)
     made = 0
@@ -500,6 +532,8 @@ def augment(
         made += 1
     for _, prefix in pairs:
         _check_prefix(prefix)
+    if excluded:
+        pairs = [pair for pair in pairs if renamed_utterance(pair[0]) not in excluded]
     return pairs
 
 

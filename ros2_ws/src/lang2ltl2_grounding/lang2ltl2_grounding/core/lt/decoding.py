@@ -1,19 +1,22 @@
 """Constrained decoding in prefix notation: the output is always exactly one well-formed formula.
 
-An arity counter tracks how many operands are still open (``need``, 1 at the start): a binary
-operator adds one, a unary operator keeps it, a symbol closes one; decoding stops when it reaches
-0 (operators are those of ``macros.TOKEN_ARITY``: Spot's prefix operators and the macros). At
-every step only tokens that keep the formula completable are allowed:
+The decoder keeps a stack of open operand slots (one at the start). Emitting an operator of
+arity k (``macros.TOKEN_ARITY``: Spot's prefix operators and the macros) fills the top slot and
+opens k new ones; a symbol fills one; decoding stops when no slot is open. Slots have kinds:
 
-* symbols: only those of the lifted command;
-* every symbol of the command must appear at least once: with ``m`` symbols still missing and
-  ``n`` open operands, finishing needs ``n`` more tokens if ``m <= n`` and ``2m - n`` otherwise
-  (extra binary operators make room), and that must fit in the steps left before
-  ``max_length``; a token is allowed only if the state after it can still finish.
+* ``any``: any operator or allowed symbol (a chain macro only when two symbols are allowed);
+* ``symbol``: an allowed symbol (the operand of a counted macro);
+* ``link``: the first operand of a chain macro: an allowed symbol not yet in the chain;
+* ``rest``: a chain's second operand: an allowed symbol not yet in the chain (ending it), or
+  the same chain macro again (only while two unused symbols are left).
 
-* the operands of a macro operator must be symbols (so its expansion stays linear).
-
-Hence any logits whatsoever give a well-formed formula over exactly the allowed symbols.
+So every macro expands (its operands are symbols, a chain's symbols distinct). On top of the
+grammar: only the command's symbols, and every one of them at least once: with ``m`` symbols
+still missing and ``n`` open slots, finishing needs ``n`` more tokens if ``m <= n`` and
+``2m - n`` otherwise (a binary operator or a chain link makes room, if some slot can grow),
+and that must fit in the steps left before ``max_length``; a token is allowed only if the
+state after it can still finish. Hence any logits whatsoever give a well-formed formula over
+exactly the allowed symbols.
 """
 
 from __future__ import annotations
@@ -23,68 +26,108 @@ from dataclasses import dataclass
 
 import torch
 
-from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY
+from lang2ltl2_grounding.core.lt.macros import CHAIN_MACROS, COUNT_MACROS, TOKEN_ARITY
 
-__all__ = ["DecodedFormula", "DEFAULT_MAX_LENGTH", "can_finish", "greedy_decode", "token_mask"]
+__all__ = [
+    "ANY",
+    "DEFAULT_MAX_LENGTH",
+    "DecodedFormula",
+    "Slot",
+    "advance",
+    "can_finish",
+    "greedy_decode",
+    "token_mask",
+]
 
-#: Upper bound on the length of a decoded prefix formula (the longest in the data is 69 tokens,
-#: compositions in training up to 120).
-DEFAULT_MAX_LENGTH = 160
+#: Upper bound on the length of a decoded prefix formula in macro form (the longest dataset
+#: formula is 9 tokens; compositions in training about 20).
+DEFAULT_MAX_LENGTH = 64
+
+#: A slot: ("any",), ("symbol",), ("link", macro, used symbols) or ("rest", macro, used).
+Slot = tuple
+ANY: Slot = ("any",)
+_SYMBOL: Slot = ("symbol",)
 
 
 @dataclass(frozen=True)
 class DecodedFormula:
-    """A decoded prefix formula and its mean token probability."""
+    """A decoded prefix formula (macro form) and its mean token probability."""
 
     tokens: tuple[str, ...]
     confidence: float
 
 
-def can_finish(need: int, missing: int, remaining: int) -> bool:
-    """Whether ``need`` open operands and ``missing`` symbols fit in ``remaining`` steps."""
+def can_finish(need: int, missing: int, remaining: int, can_grow: bool = True) -> bool:
+    """Whether ``need`` open slots and ``missing`` symbols fit in ``remaining`` steps."""
     if need == 0:
         return missing == 0
-    cost = need if missing <= need else 2 * missing - need
-    return cost <= remaining
+    if missing <= need:
+        return need <= remaining
+    return can_grow and 2 * missing - need <= remaining
 
 
-def _feasible(need: int, missing: int, remaining: int, forced: int) -> bool:
-    """``can_finish`` when the next ``forced`` tokens must be symbols (macro operands)."""
-    if forced:
-        if need < forced or remaining < forced:
-            return False
-        return can_finish(need - forced, max(0, missing - forced), remaining - forced)
-    return can_finish(need, missing, remaining)
+def _unused(slot: Slot, allowed: frozenset[str]) -> frozenset[str]:
+    return allowed - slot[2] if slot[0] in ("link", "rest") else allowed
+
+
+def _grows(slot: Slot, allowed: frozenset[str]) -> bool:
+    if slot[0] == "any":
+        return True
+    return slot[0] == "rest" and len(allowed - slot[2]) >= 2
+
+
+def advance(stack: tuple[Slot, ...], token: str) -> tuple[Slot, ...]:
+    """Return the slot stack (top last) after ``token`` fills the top slot."""
+    top, rest = stack[-1], stack[:-1]
+    if token in CHAIN_MACROS:
+        used = top[2] if top[0] == "rest" else frozenset()
+        return (*rest, ("rest", token, used), ("link", token, used))
+    if token in COUNT_MACROS:
+        return (*rest, _SYMBOL)
+    arity = TOKEN_ARITY.get(token)
+    if arity is not None:
+        return (*rest, *([ANY] * arity))
+    if top[0] == "link" and rest and rest[-1][0] == "rest":
+        chain = rest[-1]
+        return (*rest[:-1], ("rest", chain[1], chain[2] | {token}))
+    return rest
+
+
+def _fits(stack: tuple[Slot, ...], missing: int, remaining: int,
+          allowed: frozenset[str]) -> bool:
+    return can_finish(len(stack), missing, remaining,
+                      any(_grows(slot, allowed) for slot in stack))
 
 
 def token_mask(
     tokens: Sequence[str],
-    need: int,
+    stack: tuple[Slot, ...],
     missing: frozenset[str] | set[str],
-    allowed_symbols: frozenset[str] | set[str],
+    allowed_symbols: frozenset[str],
     remaining: int,
-    forced: int = 0,
 ) -> list[bool]:
     """Return, for each target token, whether it may come next.
 
-    ``remaining`` counts the steps left *including* this one; ``forced`` is how many of the
-    next tokens must be symbols (the operands of a macro just emitted: macros take symbols
-    only, which keeps their expansion linear). Tokens that are neither operators nor allowed
-    symbols (padding, BOS, unknown) are never allowed.
+    ``stack`` holds the open slots (top last, non-empty); ``remaining`` counts the steps left
+    *including* this one. Tokens that are neither operators nor allowed symbols (padding, BOS,
+    unknown) are never allowed.
     """
+    top = stack[-1]
+    kind = top[0]
+    unused = _unused(top, allowed_symbols)
     after = remaining - 1
     result = []
     for token in tokens:
-        arity = TOKEN_ARITY.get(token)
-        if arity is not None:
-            operands = arity if token in MACRO_ARITY else 0
-            result.append(not forced and _feasible(need + arity - 1, len(missing), after,
-                                                   operands))
-        elif token in allowed_symbols:
-            result.append(_feasible(need - 1, len(missing - {token}), after,
-                                    max(0, forced - 1)))
+        if token in TOKEN_ARITY:
+            if kind == "any":
+                ok = token not in CHAIN_MACROS or len(allowed_symbols) >= 2
+            else:  # only a chain's second operand may continue the chain
+                ok = kind == "rest" and token == top[1] and len(unused) >= 2
+            missing_after = len(missing)
         else:
-            result.append(False)
+            ok = token in unused
+            missing_after = len(missing - {token})
+        result.append(ok and _fits(advance(stack, token), missing_after, after, allowed_symbols))
     return result
 
 
@@ -109,24 +152,26 @@ def greedy_decode(
             raise ValueError(f"row {row}: a formula needs at least one allowed symbol")
         if not can_finish(1, len(symbols), max_length):
             raise ValueError(f"row {row}: {len(symbols)} symbols cannot fit in {max_length}")
-    need = [1] * batch
-    forced = [0] * batch
-    missing = [set(symbols) for symbols in allowed_symbols]
+    stacks: list[tuple[Slot, ...]] = [(ANY,)] * batch
+    missing = [frozenset(symbols) for symbols in allowed_symbols]
     outputs: list[list[str]] = [[] for _ in range(batch)]
     probabilities: list[list[float]] = [[] for _ in range(batch)]
     previous = torch.full((batch,), bos_id, dtype=torch.long)
-    mask_cache: dict[tuple[int, frozenset[str], frozenset[str], int, int], torch.Tensor] = {}
+    mask_cache: dict[tuple[object, ...], torch.Tensor] = {}
     for position in range(max_length):
-        active = [row for row in range(batch) if need[row] > 0]
+        active = [row for row in range(batch) if stacks[row]]
         if not active:
             break
         logits = step(previous)
         probs = torch.softmax(logits.float(), dim=-1)
         masks = []
         for row in range(batch):
+            if not stacks[row]:
+                masks.append(torch.ones(len(target_tokens), dtype=torch.bool))
+                continue
             # Far from the length limit the budget cannot matter: cap it so the cache hits.
-            budget = min(max_length - position, need[row] + 2 * len(missing[row]) + 4)
-            key = (need[row], frozenset(missing[row]), allowed_symbols[row], budget, forced[row])
+            budget = min(max_length - position, len(stacks[row]) + 2 * len(missing[row]) + 4)
+            key = (stacks[row], missing[row], allowed_symbols[row], budget)
             mask = mask_cache.get(key)
             if mask is None:
                 mask = torch.tensor(token_mask(target_tokens, *key))
@@ -140,12 +185,8 @@ def greedy_decode(
             token = target_tokens[token_id]
             outputs[row].append(token)
             probabilities[row].append(float(probs[row, token_id]))
-            need[row] += TOKEN_ARITY.get(token, 0) - 1
-            if token in MACRO_ARITY:
-                forced[row] = MACRO_ARITY[token]
-            elif forced[row]:
-                forced[row] -= 1
-            missing[row].discard(token)
+            stacks[row] = advance(stacks[row], token)
+            missing[row] = missing[row] - {token}
             next_previous[row] = token_id
         previous = next_previous
     return [

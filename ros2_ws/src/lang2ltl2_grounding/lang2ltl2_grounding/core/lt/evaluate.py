@@ -152,8 +152,14 @@ def run_evaluation(
     split: str = "all",
     model_dir: Path | str | None = None,
     retrieval: bool = True,
+    seed: int = 0,
 ) -> list[EvaluationResult]:
-    """Evaluate the shipped models on ``utterance``, ``formula``, ``new`` or ``all``."""
+    """Evaluate the shipped models on ``utterance``, ``formula``, ``new`` or ``all``.
+
+    ``seed`` picks the utterance split; the model in ``model_dir`` must have been trained on
+    that split's train part (its checkpoint says so), else ValueError: any other model has
+    seen part of that test set.
+    """
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
 
     if split not in ("utterance", "formula", "new", "all"):
@@ -164,15 +170,22 @@ def run_evaluation(
     translator = EmbeddedTranslator(model_dir) if needs_main else None
     if split in ("utterance", "all"):
         assert translator is not None
-        test = utterance_split(examples, 0).test
-        results.append(evaluate("utterance split seed 0 test (embedded)",
-                                translator.translate_batch, test))
+        utterances = utterance_split(examples, seed)
+        trained_on = translator.metadata.get("split")
+        if trained_on != utterances.name:
+            raise ValueError(
+                f"the model in {translator.path} was trained on {trained_on!r}, not on "
+                f"{utterances.name!r}: it has seen part of that test set; train one with "
+                f"'lang2ltl2 lt train --split-seed {seed} --out DIR' and pass --model-dir DIR"
+            )
+        results.append(evaluate(f"utterance split seed {seed} test (embedded)",
+                                translator.translate_batch, utterances.test))
         if retrieval:
             from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
 
-            baseline = RetrievalTranslator(utterance_split(examples, 0).train)
-            results.append(evaluate("utterance split seed 0 test (retrieval)",
-                                    baseline.translate_batch, test))
+            baseline = RetrievalTranslator(utterances.train)
+            results.append(evaluate(f"utterance split seed {seed} test (retrieval)",
+                                    baseline.translate_batch, utterances.test))
     if split in ("formula", "all"):
         holdout = formula_split(examples)
         formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME)

@@ -1,105 +1,170 @@
-"""Macro operators of the model's prefix notation: fixed Lang2LTL sub-formulas as one token.
+"""Macro operators of the model's prefix notation: whole temporal patterns as a few tokens.
 
-The restricted-avoidance patterns ("at least / at most / exactly n times") and the strictness
-conjuncts of the strictly ordered visit are long, regular token runs (up to 69 tokens) that a
-small recurrent decoder would have to count out. The model emits them as macro operators
-instead, still in prefix notation with a fixed arity, and ``expand`` replaces each by its exact
-expansion before the formula goes to Spot:
+A small recurrent decoder that spells out ``(!b U a) & (!c U b) & Fc & (!a U (a U (!a U b)))
+& (!b U (b U (!b U c)))`` token by token has to keep long runs of symbols consistent, and
+it is there that it failed (a conjunct over the wrong pair, a pattern switched half-way). The
+model emits patterns as macro operators instead, still in prefix notation with a fixed arity,
+and ``expand`` replaces each by its exact expansion (``patterns.pattern_prefix``) before the
+formula goes to Spot:
 
-* ``#atleastN x`` (N = 2..5): ``F & x U x & ! x U ! x ... F x`` (N nested visits; N = 1 is ``F x``)
-* ``#atmostN x`` (N = 1..5): ``! #atleast(N+1) x``
-* ``#exactlyN x`` (N = 1..5): ``M`` (N visits) (N visit/leave alternations)
-* ``#strict x y``: ``U ! x U x U ! x y`` (x is visited once before y)
+* chain macros, one per list pattern of ``patterns.CHAIN_PATTERNS``, arity 2: ``#seq a #seq b
+  c`` is the sequenced visit of a, b, c. The first operand is a symbol, the second either a
+  symbol (the last of the list) or the same macro again, so a list of any length 2-5 is one
+  chain and the pattern is decided once, at its head. Lists of one symbol stay plain (``F a``,
+  ``G F a``, ``G ! a``).
+* counted macros, arity 1, over a symbol: ``#atleastN`` (N = 2..5; N = 1 is ``F a``),
+  ``#atmostN`` and ``#exactlyN`` (N = 1..5), the restricted-avoidance patterns.
 
-Operands may be any sub-formulas (``expand`` substitutes them), so every output of the
-constrained decoder stays exactly one formula. ``compress`` is the inverse used on training
-targets (it only forms macros over symbols); ``expand(compress(p)) == p`` always.
+``compress`` is the inverse used on training targets: every sub-formula that is token for token
+one pattern over symbols becomes its macro form, top-down (the whole formula first), so
+``expand(compress(p)) == p`` always. The constrained decoder (``decoding``) only lets symbols
+into macro operands, so every decoded formula expands.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from functools import lru_cache
 
 from apmdp_planner.core.ltl import PREFIX_ARITY
 
-__all__ = ["MACRO_ARITY", "TOKEN_ARITY", "compress", "expand", "expansion"]
+from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
+
+__all__ = [
+    "CHAIN_MACROS",
+    "COUNT_MACROS",
+    "MACRO_ARITY",
+    "MAX_COUNT",
+    "TOKEN_ARITY",
+    "compress",
+    "expand",
+    "expansion",
+]
 
 MAX_COUNT = 5
+#: Chain macro -> the list pattern it stands for.
+CHAIN_MACROS: dict[str, str] = {
+    "#visit": "visit",
+    "#seq": "sequenced_visit",
+    "#ord": "ordered_visit",
+    "#sord": "strictly_ordered_visit",
+    "#patrol": "patrolling",
+    "#avoid": "global_avoidance",
+}
+#: Counted macro -> (pattern, count).
+COUNT_MACROS: dict[str, tuple[str, int]] = {
+    **{f"#atleast{n}": ("lower_restricted_avoidance", n) for n in range(2, MAX_COUNT + 1)},
+    **{f"#atmost{n}": ("upper_restricted_avoidance", n) for n in range(1, MAX_COUNT + 1)},
+    **{f"#exactly{n}": ("exact_restricted_avoidance", n) for n in range(1, MAX_COUNT + 1)},
+}
 MACRO_ARITY: dict[str, int] = {
-    **{f"#atleast{n}": 1 for n in range(2, MAX_COUNT + 1)},
-    **{f"#atmost{n}": 1 for n in range(1, MAX_COUNT + 1)},
-    **{f"#exactly{n}": 1 for n in range(1, MAX_COUNT + 1)},
-    "#strict": 2,
+    **{macro: 2 for macro in CHAIN_MACROS},
+    **{macro: 1 for macro in COUNT_MACROS},
 }
 #: Arity of every operator token the model may emit (Spot's prefix operators and the macros).
 TOKEN_ARITY: dict[str, int] = {**PREFIX_ARITY, **MACRO_ARITY}
 
 
-def _at_least(count: int, symbol: str) -> list[str]:
-    if count == 1:
-        return ["F", symbol]
-    return ["F", "&", symbol, "U", symbol, "&", "!", symbol, "U", "!", symbol,
-            *_at_least(count - 1, symbol)]
-
-
-def expansion(macro: str, operands: Sequence[str]) -> list[str]:
-    """Return the prefix tokens a macro stands for, over the given operand symbols."""
-    if macro == "#strict":
-        first, second = operands
-        return ["U", "!", first, "U", first, "U", "!", first, second]
-    symbol = operands[0]
-    if macro.startswith("#atleast"):
-        return _at_least(int(macro[len("#atleast"):]), symbol)
-    if macro.startswith("#atmost"):
-        return ["!", *_at_least(int(macro[len("#atmost"):]) + 1, symbol)]
-    if macro.startswith("#exactly"):
-        count = int(macro[len("#exactly"):])
-        visits = ["&", symbol, "F", "&", "!", symbol, "F"] * (count - 1) + [symbol]
-        alternations = ["|", "!", symbol, "G", "|", symbol, "G"] * count + ["!", symbol]
-        return ["M", *visits, *alternations]
+def expansion(macro: str, symbols: Sequence[str]) -> list[str]:
+    """Return the prefix tokens of a macro over its symbols (a chain's whole list)."""
+    if macro in CHAIN_MACROS:
+        if len(symbols) < 2:
+            raise ValueError(f"{macro} needs at least two symbols, got {list(symbols)}")
+        return pattern_prefix(CHAIN_MACROS[macro], symbols)
+    if macro in COUNT_MACROS:
+        pattern, count = COUNT_MACROS[macro]
+        return pattern_prefix(pattern, symbols, count)
     raise ValueError(f"unknown macro {macro!r}")
 
 
-_BY_LENGTH = sorted(MACRO_ARITY, key=lambda m: -len(expansion(m, ["a", "b"][: MACRO_ARITY[m]])))
+def _chain(macro: str, symbols: Sequence[str]) -> tuple[str, ...]:
+    """``#m s1 #m s2 ... s_{n-1} s_n``."""
+    out: list[str] = []
+    for symbol in symbols[:-2]:
+        out.extend([macro, symbol])
+    out.extend([macro, symbols[-2], symbols[-1]])
+    return tuple(out)
+
+
+def _subtree_end(tokens: Sequence[str], start: int) -> int:
+    """Index after the prefix subtree that starts at ``start``."""
+    need = 1
+    position = start
+    while need:
+        if position >= len(tokens):
+            raise ValueError(f"prefix formula {' '.join(tokens)!r} ends early")
+        need += TOKEN_ARITY.get(tokens[position], 0) - 1
+        position += 1
+    return position
+
+
+def _is_operator(token: str) -> bool:
+    return token in TOKEN_ARITY
+
+
+@lru_cache(maxsize=65_536)
+def _as_macro(tokens: tuple[str, ...]) -> tuple[str, ...] | None:
+    """Return the macro form of a formula that is exactly one pattern over symbols, or None."""
+    symbols = list(dict.fromkeys(t for t in tokens if not _is_operator(t)))
+    if len(symbols) == 1:
+        for macro in COUNT_MACROS:
+            if tuple(expansion(macro, symbols)) == tokens:
+                return (macro, symbols[0])
+        return None
+    if not 2 <= len(symbols) <= 5:
+        return None
+    for macro, pattern in CHAIN_MACROS.items():
+        for order in itertools.permutations(symbols):
+            if tuple(pattern_prefix(pattern, order)) == tokens:
+                return _chain(macro, order)
+    return None
 
 
 @lru_cache(maxsize=65_536)
 def _compress(tokens: tuple[str, ...]) -> tuple[str, ...]:
-    out: list[str] = []
-    position = 0
-    while position < len(tokens):
-        for macro in _BY_LENGTH:
-            if macro == "#strict":
-                if position + 9 > len(tokens):
-                    continue
-                operands = [tokens[position + 2], tokens[position + 8]]
-            else:
-                operands = [next((t for t in tokens[position:] if t not in TOKEN_ARITY), "")]
-            if not all(operands) or any(o in TOKEN_ARITY for o in operands):
-                continue
-            expanded = expansion(macro, operands)
-            if list(tokens[position: position + len(expanded)]) == expanded:
-                out.extend([macro, *operands])
-                position += len(expanded)
-                break
-        else:
-            out.append(tokens[position])
-            position += 1
+    macro = _as_macro(tokens)
+    if macro is not None:
+        return macro
+    head = tokens[0]
+    arity = PREFIX_ARITY.get(head, 0)
+    out = [head]
+    position = 1
+    for _ in range(arity):
+        end = _subtree_end(tokens, position)
+        out.extend(_compress(tokens[position:end]))
+        position = end
     return tuple(out)
 
 
 def compress(prefix: Sequence[str]) -> tuple[str, ...]:
-    """Replace every macro expansion in a prefix formula by the macro (leftmost, longest)."""
-    return _compress(tuple(prefix))
+    """Replace every sub-formula that is exactly one pattern by its macro form (top-down).
+
+    Raises ValueError when ``prefix`` is not exactly one prefix formula.
+    """
+    tokens = tuple(prefix)
+    if _subtree_end(tokens, 0) != len(tokens):
+        raise ValueError(f"prefix formula {' '.join(tokens)!r} has extra tokens")
+    return _compress(tokens)
 
 
 def expand(tokens: Sequence[str]) -> tuple[str, ...]:
-    """Replace every macro by its expansion, its operands (any sub-formulas) substituted.
+    """Replace every macro by its expansion.
 
-    Raises ValueError when the tokens are not exactly one prefix formula.
+    Raises ValueError when the tokens are not exactly one prefix formula, or a macro's operand
+    is not a symbol (or, for a chain's second operand, the same macro).
     """
     position = 0
+
+    def symbol() -> str:
+        nonlocal position
+        if position >= len(tokens):
+            raise ValueError(f"prefix formula {' '.join(tokens)!r} ends early")
+        token = tokens[position]
+        if _is_operator(token):
+            raise ValueError(f"macro operand {token!r} is not a symbol in {' '.join(tokens)!r}")
+        position += 1
+        return token
 
     def subtree() -> list[str]:
         nonlocal position
@@ -107,15 +172,17 @@ def expand(tokens: Sequence[str]) -> tuple[str, ...]:
             raise ValueError(f"prefix formula {' '.join(tokens)!r} ends early")
         token = tokens[position]
         position += 1
-        arity = TOKEN_ARITY.get(token, 0)
-        operands = [subtree() for _ in range(arity)]
-        if token not in MACRO_ARITY:
-            return [token, *[t for operand in operands for t in operand]]
-        placeholders = [f"${index}" for index in range(arity)]
-        out: list[str] = []
-        for piece in expansion(token, placeholders):
-            out.extend(operands[placeholders.index(piece)] if piece in placeholders else [piece])
-        return out
+        if token in COUNT_MACROS:
+            return expansion(token, [symbol()])
+        if token in CHAIN_MACROS:
+            chain = [symbol()]
+            while position < len(tokens) and tokens[position] == token:
+                position += 1
+                chain.append(symbol())
+            chain.append(symbol())
+            return expansion(token, chain)
+        arity = PREFIX_ARITY.get(token, 0)
+        return [token, *[t for _ in range(arity) for t in subtree()]]
 
     result = subtree()
     if position != len(tokens):

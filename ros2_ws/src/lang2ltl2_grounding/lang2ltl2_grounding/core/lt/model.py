@@ -103,6 +103,9 @@ class ModelConfig:
     dropout: float = 0.2
     max_positions: int = 192
     max_need: int = 32
+    #: Size of the frozen word vectors added to the source embeddings (``word_vectors``);
+    #: 0: none (checkpoints from before they existed).
+    word_vector_size: int = 0
 
     def to_dict(self) -> dict[str, float | int]:
         """Return the config as a plain dict (for the checkpoint)."""
@@ -119,6 +122,10 @@ class Seq2Seq(nn.Module):
         half = config.hidden_size // 2
         self.source_embedding = nn.Embedding(
             config.source_vocabulary_size, config.embedding_size, padding_idx=0
+        )
+        self.word_projection = (
+            nn.Linear(config.word_vector_size, config.embedding_size, bias=False)
+            if config.word_vector_size else None
         )
         self.encoder = nn.GRU(
             config.embedding_size, half, num_layers=config.layers, batch_first=True,
@@ -140,15 +147,22 @@ class Seq2Seq(nn.Module):
         self.output = nn.Linear(config.hidden_size, config.target_vocabulary_size)
         self.dropout = nn.Dropout(config.dropout)
 
-    def encode(self, source: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Encode padded source ids (batch, length).
+    def encode(
+        self, source: torch.Tensor, vectors: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Encode padded source ids (batch, length) and their word vectors (batch, length, size).
 
         Returns the encoder outputs (batch, length, hidden), the padding mask (batch, length;
         True on real tokens) and the decoder's initial state (layers, batch, hidden).
         """
         mask = source != 0
         lengths = mask.sum(dim=1).clamp(min=1).cpu()
-        embedded = self.dropout(self.source_embedding(source))
+        embedded = self.source_embedding(source)
+        if self.word_projection is not None:
+            if vectors is None:
+                raise ValueError("this model needs the source's word vectors")
+            embedded = embedded + self.word_projection(vectors)
+        embedded = self.dropout(embedded)
         packed = nn.utils.rnn.pack_padded_sequence(
             embedded, lengths, batch_first=True, enforce_sorted=False
         )
@@ -190,10 +204,11 @@ class Seq2Seq(nn.Module):
         return self.output(self.dropout(combined)), state
 
     def forward(
-        self, source: torch.Tensor, previous: torch.Tensor, needs: torch.Tensor
+        self, source: torch.Tensor, previous: torch.Tensor, needs: torch.Tensor,
+        vectors: torch.Tensor | None = None,
     ) -> torch.Tensor:
         """Teacher-forced logits (batch, steps, target vocabulary)."""
-        memory, mask, state = self.encode(source)
+        memory, mask, state = self.encode(source, vectors)
         positions = torch.arange(previous.shape[1]).unsqueeze(0).expand_as(previous)
         logits, _ = self.decode(previous, state, memory, mask, positions, needs)
         return logits
@@ -227,10 +242,11 @@ class StepDecoder:
     keys projected once per batch; use it under ``torch.inference_mode()``.
     """
 
-    def __init__(self, model: Seq2Seq, source: torch.Tensor, deltas: torch.Tensor) -> None:
-        """Encode the source batch once."""
+    def __init__(self, model: Seq2Seq, source: torch.Tensor, deltas: torch.Tensor,
+                 vectors: torch.Tensor | None = None) -> None:
+        """Encode the source batch (ids and, if the model uses them, word vectors) once."""
         self.model = model
-        self.memory, self.mask, state = model.encode(source)
+        self.memory, self.mask, state = model.encode(source, vectors)
         self.layers = [layer for layer in state]
         # scores = (W h) . m = h . (W^T m): project the memory once instead of h every step.
         self.keys = torch.matmul(self.memory, model.attention.weight)

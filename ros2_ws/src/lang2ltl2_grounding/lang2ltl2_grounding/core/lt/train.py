@@ -29,9 +29,11 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
 )
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.evaluate import load_new_phrasings
 from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
+    UNK,
     ModelConfig,
     Seq2Seq,
     StepDecoder,
@@ -40,6 +42,8 @@ from lang2ltl2_grounding.core.lt.model import (
     needs_before,
     target_vocabulary,
 )
+from lang2ltl2_grounding.core.lt.templates import generate_labelled
+from lang2ltl2_grounding.core.lt.word_vectors import WORD_VECTOR_SIZE, WordVectors
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -47,6 +51,7 @@ __all__ = [
     "default_model_dir",
     "build_source_vocabulary",
     "decode_batch",
+    "decode_tokens",
     "save_checkpoint",
     "train",
     "write_checksum",
@@ -77,11 +82,13 @@ class TrainingOptions:
     paraphrases: int = 2
     compositions: int = 2000
     balance_patterns: bool = True
+    templates: int = 4000
     embedding_size: int = 96
     hidden_size: int = 192
     layers: int = 2
     dropout: float = 0.2
     split: str = "utterance"
+    word_vectors: bool = True
 
 
 def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
@@ -94,6 +101,8 @@ def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
             words.update(tokenize(phrase))
     for phrase in (*lt_dataset._PREFIXES, *lt_dataset._SUFFIXES, *lt_dataset.CONJUNCTIONS):
         words.update(tokenize(phrase))
+    for item in generate_labelled(random.Random(0), 20_000):
+        words.update(tokenize(item.utterance))
     return Vocabulary(sorted(words))
 
 
@@ -103,6 +112,22 @@ def _pad(sequences: Sequence[Sequence[int]]) -> torch.Tensor:
     for row, sequence in enumerate(sequences):
         out[row, : len(sequence)] = torch.tensor(sequence, dtype=torch.long)
     return out
+
+
+def _pad_vectors(matrices: Sequence[torch.Tensor]) -> torch.Tensor:
+    width = max(1, max(len(m) for m in matrices))
+    out = torch.zeros((len(matrices), width, WORD_VECTOR_SIZE))
+    for row, matrix in enumerate(matrices):
+        out[row, : len(matrix)] = matrix
+    return out
+
+
+def _source_vectors(model: Seq2Seq, word_lists: Sequence[Sequence[str]]) -> torch.Tensor | None:
+    """Return the padded word vectors of renamed source words (None if the model has none)."""
+    if not model.config.word_vector_size:
+        return None
+    vectors = WordVectors()
+    return _pad_vectors([vectors.matrix(words) for words in word_lists])
 
 
 def _batches(
@@ -119,6 +144,40 @@ def _batches(
     return batches
 
 
+def decode_tokens(
+    model: Seq2Seq,
+    source_vocabulary: Vocabulary,
+    target: Vocabulary,
+    token_lists: Sequence[Sequence[str]],
+    batch_size: int = 256,
+) -> list[tuple[tuple[str, ...], float]]:
+    """Translate tokenized commands to prefix tokens (macros not expanded), constrained greedy.
+
+    Symbols are renamed canonically for the model and back in its output. Rows without any
+    lifted symbol are decoded as if every symbol were allowed.
+    """
+    model.eval()
+    deltas = need_deltas(target)
+    results: list[tuple[tuple[str, ...], float]] = []
+    with torch.inference_mode():
+        for start in range(0, len(token_lists), batch_size):
+            chunk = token_lists[start: start + batch_size]
+            mappings = [canonical_symbols(tokens) for tokens in chunk]
+            allowed = [
+                frozenset(mapping.values()) or frozenset(lt_dataset.SYMBOLS)
+                for mapping in mappings
+            ]
+            words = [[mapping.get(w, w) for w in tokens] or [UNK]
+                     for tokens, mapping in zip(chunk, mappings, strict=True)]
+            source = _pad([source_vocabulary.encode(w) for w in words])
+            step = StepDecoder(model, source, deltas, _source_vectors(model, words))
+            decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
+            for mapping, row in zip(mappings, decoded, strict=True):
+                inverse = {canonical: symbol for symbol, canonical in mapping.items()}
+                results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
+    return results
+
+
 def decode_batch(
     model: Seq2Seq,
     source_vocabulary: Vocabulary,
@@ -126,31 +185,9 @@ def decode_batch(
     utterances: Sequence[str],
     batch_size: int = 256,
 ) -> list[tuple[tuple[str, ...], float]]:
-    """Translate utterances to prefix tokens (macros not expanded), constrained greedy decoding.
-
-    Rows without any lifted symbol are decoded as if every symbol were allowed.
-    """
-    model.eval()
-    results: list[tuple[tuple[str, ...], float]] = []
-    with torch.inference_mode():
-        for start in range(0, len(utterances), batch_size):
-            chunk = utterances[start: start + batch_size]
-            tokens = [tokenize(text) for text in chunk]
-            mappings = [canonical_symbols(t) for t in tokens]
-            allowed = [
-                frozenset(mapping.values()) or frozenset(lt_dataset.SYMBOLS)
-                for mapping in mappings
-            ]
-            source = _pad([
-                source_vocabulary.encode([mapping.get(w, w) for w in t]) or [1]
-                for t, mapping in zip(tokens, mappings, strict=True)
-            ])
-            step = StepDecoder(model, source, need_deltas(target))
-            decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
-            for mapping, row in zip(mappings, decoded, strict=True):
-                inverse = {canonical: symbol for symbol, canonical in mapping.items()}
-                results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
-    return results
+    """``decode_tokens`` of untokenized utterances."""
+    return decode_tokens(model, source_vocabulary, target,
+                         [tokenize(text) for text in utterances], batch_size)
 
 
 def save_checkpoint(
@@ -221,6 +258,7 @@ def train(
         hidden_size=options.hidden_size,
         layers=options.layers,
         dropout=options.dropout,
+        word_vector_size=WORD_VECTOR_SIZE if options.word_vectors else 0,
     )
     model = Seq2Seq(config)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.learning_rate)
@@ -230,13 +268,20 @@ def train(
     bos = target.index[BOS]
     deltas = need_deltas(target)
 
-    epoch_data = [
-        augment(split.train, seed=options.seed + epoch, permutations=options.permutations,
-                paraphrases=options.paraphrases, compositions=options.compositions,
-                balance_patterns=options.balance_patterns)
-        for epoch in range(1)
-    ]
-    steps_per_epoch = math.ceil(len(epoch_data[0]) / options.batch_size)
+    # Nothing that is evaluated is trained on: the split's validation and test commands and
+    # the new phrasings are excluded from the augmented data (up to symbol renaming).
+    held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings())]
+
+    def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
+        return augment(
+            split.train, seed=options.seed + epoch, permutations=options.permutations,
+            paraphrases=options.paraphrases, compositions=options.compositions,
+            balance_patterns=options.balance_patterns, templates=options.templates,
+            exclude=held_out,
+        )
+
+    first_pairs = epoch_pairs(0)
+    steps_per_epoch = math.ceil(len(first_pairs) / options.batch_size)
     total_steps = steps_per_epoch * options.epochs
     scheduler = torch.optim.lr_scheduler.LambdaLR(
         optimizer,
@@ -252,30 +297,31 @@ def train(
     bar = tqdm(total=total_steps, desc="lt train", unit="batch", disable=not progress)
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):
-        pairs = epoch_data[0] if epoch == 0 else augment(
-            split.train, seed=options.seed + epoch, permutations=options.permutations,
-            paraphrases=options.paraphrases, compositions=options.compositions,
-            balance_patterns=options.balance_patterns,
-        )
+        pairs = first_pairs if epoch == 0 else epoch_pairs(epoch)
         model.train()
         epoch_loss = 0.0
         for chunk in _batches(pairs, options.batch_size, rng):
             sources = []
             targets = []
+            word_lists = []
             for text, prefix in chunk:
                 tokens = tokenize(text)
                 mapping = canonical_symbols(tokens)
-                ids = source_vocabulary.encode([mapping.get(t, t) for t in tokens]) or [1]
+                words = [mapping.get(t, t) for t in tokens] or [UNK]
+                # Word dropout: the learned embedding goes, the frozen word vector stays, so
+                # the model learns to read words it has no embedding for (unseen ones).
                 ids = [
                     1 if (i not in symbol_ids and rng.random() < options.word_dropout) else i
-                    for i in ids
+                    for i in source_vocabulary.encode(words)
                 ]
                 sources.append(ids)
+                word_lists.append(words)
                 targets.append(target.encode(compress([mapping.get(t, t) for t in prefix])))
             source = _pad(sources)
             gold = _pad(targets)
             previous = torch.cat([torch.full((len(chunk), 1), bos), gold[:, :-1]], dim=1)
-            logits = model(source, previous, needs_before(gold, deltas))
+            logits = model(source, previous, needs_before(gold, deltas),
+                           _source_vectors(model, word_lists))
             loss = loss_function(logits.reshape(-1, logits.shape[-1]), gold.reshape(-1))
             optimizer.zero_grad()
             loss.backward()

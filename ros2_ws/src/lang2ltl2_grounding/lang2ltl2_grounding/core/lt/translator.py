@@ -17,18 +17,11 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import prefix_to_infix
 
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import canonical_symbols, symbols_in_order, tokenize
-from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.macros import expand
-from lang2ltl2_grounding.core.lt.model import (
-    BOS,
-    ModelConfig,
-    Seq2Seq,
-    StepDecoder,
-    Vocabulary,
-    need_deltas,
-)
-from lang2ltl2_grounding.core.lt.train import CHECKPOINT_NAME, _pad, default_model_dir
+from lang2ltl2_grounding.core.lt.model import ModelConfig, Seq2Seq, Vocabulary
+from lang2ltl2_grounding.core.lt.train import CHECKPOINT_NAME, decode_tokens, default_model_dir
+from lang2ltl2_grounding.core.lt.word_vectors import WordVectors
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
@@ -128,28 +121,15 @@ class EmbeddedTranslator:
                 "repository or run 'lang2ltl2 lt train'"
             ) from error
         self.model.eval()
-        self._deltas = need_deltas(self.target_vocabulary)
+        if config.word_vector_size:  # load MiniLM's embedding table now, not on the first call
+            WordVectors().vector("go")
         self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
         self.path = path
         self.min_confidence = min_confidence
 
     def _decode(self, token_lists: Sequence[list[str]]) -> list[tuple[tuple[str, ...], float]]:
-        mappings = [canonical_symbols(tokens) for tokens in token_lists]
-        allowed = [frozenset(mapping.values()) for mapping in mappings]
-        source = _pad([
-            self.source_vocabulary.encode([mapping.get(t, t) for t in tokens])
-            for tokens, mapping in zip(token_lists, mappings, strict=True)
-        ])
-        with torch.inference_mode():
-            step = StepDecoder(self.model, source, self._deltas)
-            decoded = greedy_decode(
-                step, self.target_vocabulary.tokens, self.target_vocabulary.index[BOS], allowed
-            )
-        results = []
-        for mapping, row in zip(mappings, decoded, strict=True):
-            inverse = {canonical: symbol for symbol, canonical in mapping.items()}
-            results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
-        return results
+        return decode_tokens(self.model, self.source_vocabulary, self.target_vocabulary,
+                             token_lists)
 
     def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
         try:
