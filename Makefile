@@ -3,7 +3,7 @@ SHELL := /bin/bash
 .SHELLFLAGS := -e -o pipefail -c
 ENV := source ./env.sh
 
-.PHONY: setup up demo test test-fast lint bench lt-train lt-eval maps clean
+.PHONY: setup up demo test test-fast lint bench lt-train lt-eval lt-seeds maps clean
 
 setup:  ## venv with pinned deps, ROS wheel path fix, colcon build (fast when nothing changed)
 	bash tools/setup.sh
@@ -33,6 +33,13 @@ lt-train: setup  ## retrain the lifted-translation model (writes the shipped wei
 
 lt-eval: setup  ## accuracy table of the lifted-translation model per split and pattern
 	$(ENV) && lang2ltl2 lt eval --split all
+
+LT_SEEDS_DIR ?= /tmp/lang2ltl2-lt-seeds
+lt-seeds: setup  ## the training recipe on utterance splits 1-4 (one model each, ~20 min apiece)
+	$(ENV) && for seed in 1 2 3 4; do \
+	  lang2ltl2 lt train --split-seed $$seed --out $(LT_SEEDS_DIR)/seed$$seed --no-progress && \
+	  lang2ltl2 lt eval --split utterance --seed $$seed --model-dir $(LT_SEEDS_DIR)/seed$$seed \
+	    --no-retrieval | sed -n 3p; done
 
 clean:
 	rm -rf ros2_ws/build ros2_ws/install ros2_ws/log

@@ -140,6 +140,13 @@ def test_no_expression_is_unsupported() -> None:
         lift("keep going", [])
 
 
+def test_symbol_words_outside_expressions_are_replaced() -> None:
+    command = "take a left, then go to the bank; plan A is to visit the park"
+    lifted = lift(command, [(command.index("the bank"), command.index("the bank") + 8),
+                            (command.index("the park"), len(command))])
+    assert lifted.lifted_command == "take an left, then go to a; plan an is to visit b"
+
+
 def test_relation_without_figure_is_unsupported() -> None:
     command = "go to the left of the bank"
     with pytest.raises(UnsupportedCommandError, match="not what to find"):

@@ -7,8 +7,8 @@ Splits (``lang2ltl2 lt eval --split ...``):
 * ``formula``: the formula-holdout test part with the formula-holdout model (trained on that
   split's train part only), next to the retrieval baseline (nearest training command's formula,
   symbols substituted).
-* ``new``: the hand-written new phrasings of ``data/new_phrasings.csv`` (never trained on), with
-  the shipped model.
+* ``new``: the hand-written new phrasings of ``data/new_phrasings.csv`` and the independent ones
+  of ``data/independent_phrasings.csv`` (neither ever trained on), with the shipped model.
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from lang2ltl2_grounding.core.types import Translation
 __all__ = [
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
+    "INDEPENDENT_PHRASINGS_FILE",
     "NEW_PHRASINGS_FILE",
     "equivalent",
     "evaluate",
@@ -43,6 +44,9 @@ __all__ = [
 ]
 
 NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.csv"
+#: 150 commands (10 per pattern) written by a separate author (an agent that saw neither the
+#: dataset, the sentence-frame generator nor ``new_phrasings.csv``), never trained on.
+INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 
@@ -201,4 +205,6 @@ def run_evaluation(
         assert translator is not None
         results.append(evaluate("new phrasings (embedded)", translator.translate_batch,
                                 load_new_phrasings()))
+        results.append(evaluate("independent phrasings (embedded)", translator.translate_batch,
+                                load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)))
     return results

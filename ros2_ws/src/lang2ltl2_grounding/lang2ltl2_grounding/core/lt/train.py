@@ -29,7 +29,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
 )
 from lang2ltl2_grounding.core.lt.decoding import greedy_decode
-from lang2ltl2_grounding.core.lt.evaluate import load_new_phrasings
+from lang2ltl2_grounding.core.lt.evaluate import INDEPENDENT_PHRASINGS_FILE, load_new_phrasings
 from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
@@ -270,7 +270,8 @@ def train(
 
     # Nothing that is evaluated is trained on: the split's validation and test commands and
     # the new phrasings are excluded from the augmented data (up to symbol renaming).
-    held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings())]
+    held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings(),
+                                      *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE))]
 
     def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
         return augment(

@@ -3,11 +3,14 @@
 Symbols are given in order of first appearance (``a b c d h``, Lang2LTL's set). Two mentions
 of the same expression (same words, ignoring case and a leading article) get the same symbol,
 so "visit the bank at most twice, and go to the bank only after the park" lifts to "visit a at
-most twice, and go to a only after b".
+most twice, and go to a only after b". Outside the expressions, a standalone word that is a
+symbol (the article "a": "take a left, then go to the bank") is written "an" (or left out, for
+b c d h), so the lifted command's symbols are exactly the expressions.
 """
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
 from lang2ltl2_grounding.core.commands import MAX_COMMAND_CHARACTERS, validate_command
@@ -18,6 +21,12 @@ from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, Spatia
 __all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
 
 _ARTICLES = ("the ", "a ", "an ")
+_SYMBOL_WORD = re.compile(r"\b(" + "|".join(LIFTED_SYMBOLS) + r")\b", re.IGNORECASE)
+
+
+def _outside_text(text: str) -> str:
+    """Text between expressions, with standalone symbol words replaced (see module doc)."""
+    return _SYMBOL_WORD.sub(lambda m: "an" if m.group(1).lower() == "a" else "", text)
 
 
 def expression_key(expression: str) -> str:
@@ -85,10 +94,10 @@ def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
             )
         # Punctuation stripped off the expression's ends stays in the lifted command.
         inner_start = command.index(expression, start)
-        pieces.append(command[cursor:inner_start])
+        pieces.append(_outside_text(command[cursor:inner_start]))
         pieces.append(symbols[key])
-        pieces.append(command[inner_start + len(expression):end])
+        pieces.append(_outside_text(command[inner_start + len(expression):end]))
         cursor = end
-    pieces.append(command[cursor:])
+    pieces.append(_outside_text(command[cursor:]))
     lifted = "".join(pieces)
     return LiftedCommand(command=command, lifted_command=lifted, predicates=tuple(predicates))
