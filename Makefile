@@ -25,8 +25,8 @@ lint: setup  ## ruff on everything, mypy on the ROS-free cores
 	  ros2_ws/src/semantic_map/semantic_map/core ros2_ws/src/apmdp_planner/apmdp_planner/core \
 	  ros2_ws/src/lang2ltl2_grounding/lang2ltl2_grounding/core
 
-bench: setup  ## benchmarks (not tests): planner timing table
-	$(ENV) && python bench/bench_planner.py
+bench: setup  ## benchmarks (not tests): planner timing table, lifted-translation latency
+	$(ENV) && python bench/bench_planner.py && python bench/bench_lt.py
 
 lt-train: setup  ## retrain the lifted-translation model (writes the shipped weights)
 	$(ENV) && lang2ltl2 lt train

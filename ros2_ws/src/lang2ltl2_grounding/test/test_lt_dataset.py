@@ -97,3 +97,25 @@ def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # no
     assert sum(text in train_utterances for text in generated) < 40
     assert augment(split.train, seed=3, compositions=300, templates=400,
                    exclude=held_out) == pairs  # seeded
+
+
+def test_formula_holdout_keeps_generated_commands_of_held_out_formulas_out(examples) -> None:  # noqa: ANN001
+    from lang2ltl2_grounding.core.lt.dataset import HELD_OUT_FORMULAS, canonical_symbols
+    from lang2ltl2_grounding.core.lt.macros import compress
+    from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
+
+    split = formula_split(examples)
+    pairs = augment(split.train, seed=5, compositions=0, templates=2000,
+                    exclude_formulas=HELD_OUT_FORMULAS)
+    def renamed(prefix) -> tuple[str, ...]:  # noqa: ANN001  symbols by first appearance
+        mapping = canonical_symbols(prefix)
+        return compress([mapping.get(token, token) for token in prefix])
+
+    held_out = {renamed(pattern_prefix(pattern, "abc"[:1 if "restricted" in pattern else n],
+                                       n if "restricted" in pattern else None))
+                for pattern, n in HELD_OUT_FORMULAS}
+    assert len(held_out) == len(HELD_OUT_FORMULAS)
+    assert not held_out & {renamed(prefix) for _, prefix in pairs}
+    # ... whereas without the exclusion the generator makes every one of them
+    leaky = augment(split.train, seed=5, compositions=0, templates=2000)
+    assert held_out <= {renamed(prefix) for _, prefix in leaky}

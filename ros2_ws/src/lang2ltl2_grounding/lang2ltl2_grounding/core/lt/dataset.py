@@ -451,6 +451,7 @@ def augment(
     balance_patterns: bool = False,
     templates: int = 0,
     exclude: Iterable[str] = (),
+    exclude_formulas: Iterable[tuple[str, int]] = (),
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return (surface text, prefix tokens) pairs for one training epoch.
 
@@ -464,17 +465,21 @@ def augment(
     come from the sentence-frame generator (``templates.generate_labelled``, written without
     looking at the dataset), noised, and join the pool the compositions draw from. Any pair
     whose renamed words (``renamed_utterance``) equal an ``exclude`` utterance's is dropped:
-    pass the evaluation commands, and none is ever trained on, however it was made.
+    pass the evaluation commands, and none is ever trained on, however it was made. Generated
+    commands of an ``exclude_formulas`` (pattern, size) are not made (pass
+    ``HELD_OUT_FORMULAS`` when training for the formula-holdout split).
     """
     rng = random.Random(seed)
     examples = [mention_ordered(example) for example in examples if is_consistent(example)]
     pairs: list[tuple[str, tuple[str, ...]]] = []
     excluded = {renamed_utterance(text) for text in exclude}
+    held_out_formulas = set(exclude_formulas)
     generated = [
         mention_ordered(Example(item.utterance, item.prefix, "", item.pattern,
                                 item.count or len(item.symbols)))
         for item in generate_labelled(random.Random(seed * 7919 + 1), templates)
         if renamed_utterance(item.utterance) not in excluded
+        and (item.pattern, item.count or len(item.symbols)) not in held_out_formulas
     ]
     for example in generated:
         text = example.utterance

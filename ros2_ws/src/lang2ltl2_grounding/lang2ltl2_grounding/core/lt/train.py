@@ -74,7 +74,7 @@ class TrainingOptions:
     batch_size: int = 64
     learning_rate: float = 3e-3
     warmup_steps: int = 200
-    word_dropout: float = 0.1
+    word_dropout: float = 0.25
     split_seed: int = 0
     seed: int = 1234
     threads: int = 1
@@ -279,6 +279,8 @@ def train(
             paraphrases=options.paraphrases, compositions=options.compositions,
             balance_patterns=options.balance_patterns, templates=options.templates,
             exclude=held_out,
+            # the formula-holdout split's test formulas must not come in through the generator
+            exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
         )
 
     first_pairs = epoch_pairs(0)

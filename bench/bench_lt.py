@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Benchmark of the embedded lifted translator (not a test): latency and batch throughput.
+
+Batch size 1: each of the first N commands of the Lang2LTL dataset (default 200) is translated
+alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls; p50/p90/max in
+milliseconds. Batch: 1,000 dataset commands (cycled) through one ``translate_batch`` call,
+wall time in seconds. torch keeps its default thread count unless --threads is given.
+
+    source env.sh && python bench/bench_lt.py
+    python bench/bench_lt.py --model-dir /tmp/other_model --threads 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+
+def main() -> None:
+    """Print the latency table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model-dir", type=Path, default=None)
+    parser.add_argument("--commands", type=int, default=200)
+    parser.add_argument("--batch", type=int, default=1000)
+    parser.add_argument("--threads", type=int, default=0, help="torch threads (0: default)")
+    args = parser.parse_args()
+
+    import torch
+    from lang2ltl2_grounding.core.lt.dataset import load_dataset
+    from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
+
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    started = time.perf_counter()
+    translator = EmbeddedTranslator(args.model_dir)
+    load_s = time.perf_counter() - started
+    utterances = [example.utterance for example in load_dataset()]
+    for utterance in utterances[:20]:
+        translator.translate(utterance)
+    timings = []
+    for utterance in utterances[: args.commands]:
+        started = time.perf_counter()
+        translator.translate(utterance)
+        timings.append(1000 * (time.perf_counter() - started))
+    timings.sort()
+    batch = [utterances[i % len(utterances)] for i in range(args.batch)]
+    started = time.perf_counter()
+    results = translator.translate_batch(batch)
+    batch_s = time.perf_counter() - started
+    print(f"model {translator.path} (loaded in {load_s:.2f} s), torch threads "
+          f"{torch.get_num_threads()}")
+    print(f"batch size 1, {len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
+          f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
+    print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")
+
+
+if __name__ == "__main__":
+    main()
