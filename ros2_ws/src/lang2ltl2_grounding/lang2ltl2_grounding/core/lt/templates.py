@@ -284,6 +284,16 @@ def _none_list(rng: random.Random, items: Sequence[str]) -> str:
     return "none of " + _plain_list(rng, items)
 
 
+#: Sequence styles 4-7 of ``_seq``: (first item, second item when there are two, middle items,
+#: last item) formats.
+_SEQUENCE_FORMS: dict[int, tuple[str, str, str, str]] = {
+    4: ("first {}", " and then {}", ", then {}", ", and finally {}"),
+    5: ("{}", " and after that {}", ", after that {}", ", and finally {}"),
+    6: ("{}", ", and next {}", ", next {}", ", and lastly {}"),
+    7: ("first {}", ", last {}", ", next {}", ", last {}"),
+}
+
+
 def _seq(rng: random.Random, items: Sequence[str]) -> str:
     """Give a sequence in the given order: "x then y then z", "first x, next y, last z"."""
     items = list(items)
@@ -299,26 +309,12 @@ def _seq(rng: random.Random, items: Sequence[str]) -> str:
         return " and then ".join(items)
     if style == 3:
         return " followed by ".join(items)
-    if style == 4:
+    if style in _SEQUENCE_FORMS:
+        head, pair_tail, middle, last = _SEQUENCE_FORMS[style]
         if n == 2:
-            return f"first {items[0]} and then {items[1]}"
-        middle = "".join(f", then {s}" for s in items[1:-1])
-        return f"first {items[0]}{middle}, and finally {items[-1]}"
-    if style == 5:
-        if n == 2:
-            return f"{items[0]} and after that {items[1]}"
-        middle = "".join(f", after that {s}" for s in items[1:-1])
-        return f"{items[0]}{middle}, and finally {items[-1]}"
-    if style == 6:
-        if n == 2:
-            return f"{items[0]}, and next {items[1]}"
-        middle = "".join(f", next {s}" for s in items[1:-1])
-        return f"{items[0]}{middle}, and lastly {items[-1]}"
-    if style == 7:
-        if n == 2:
-            return f"first {items[0]}, last {items[1]}"
-        middle = "".join(f", next {s}" for s in items[1:-1])
-        return f"first {items[0]}{middle}, last {items[-1]}"
+            return head.format(items[0]) + pair_tail.format(items[1])
+        return (head.format(items[0]) + "".join(middle.format(s) for s in items[1:-1])
+                + last.format(items[-1]))
     if style == 8:
         return ", ".join(items[:-1]) + f", and then {items[-1]}"
     if style == 9:
