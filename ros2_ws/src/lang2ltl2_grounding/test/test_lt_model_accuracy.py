@@ -1,9 +1,10 @@
 """The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI.
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
-shipped model measures 104/117 = 88.9% on the utterance split's seed-0 test part and 58/76 =
-76.3% on the hand-written new phrasings (models/lt/MODEL_CARD.md); the issue's targets (99.5%
-and 95%) are NOT reached yet, so the floors sit just under the measured values.
+shipped model measures 108/117 = 92.3% on the utterance split's seed-0 test part, 69/76 =
+90.8% on the hand-written new phrasings and 134/150 = 89.3% on the independently written ones
+(models/lt/MODEL_CARD.md); the issue's targets (99.5% and 95%) are NOT reached, so the floors
+sit just under the measured values.
 """
 
 from __future__ import annotations
@@ -18,14 +19,19 @@ import pytest
 from apmdp_planner.core.ltl import are_equivalent
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import load_dataset, utterance_split
-from lang2ltl2_grounding.core.lt.evaluate import evaluate, load_new_phrasings
+from lang2ltl2_grounding.core.lt.evaluate import (
+    INDEPENDENT_PHRASINGS_FILE,
+    evaluate,
+    load_new_phrasings,
+)
 from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep (measured: 0.889 and 0.763; targets 0.995 and 0.95).
-UTTERANCE_TEST_FLOOR = 0.88
-NEW_PHRASINGS_FLOOR = 0.75
+#: Floors the shipped model must keep (measured: 0.923, 0.908, 0.893; targets 0.995 and 0.95).
+UTTERANCE_TEST_FLOOR = 0.92
+NEW_PHRASINGS_FLOOR = 0.90
+INDEPENDENT_PHRASINGS_FLOOR = 0.88
 
 
 @pytest.fixture(scope="module")
@@ -45,6 +51,13 @@ def test_new_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     result = evaluate("new phrasings", translator.translate_batch, new)
     assert result.total >= 60
     assert result.accuracy >= NEW_PHRASINGS_FLOOR, result.failures
+
+
+def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
+    independent = load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)
+    result = evaluate("independent phrasings", translator.translate_batch, independent)
+    assert result.total == 150 and len(result.per_pattern) == 15
+    assert result.accuracy >= INDEPENDENT_PHRASINGS_FLOOR, result.failures
 
 
 @pytest.mark.parametrize(("command", "expected"), [

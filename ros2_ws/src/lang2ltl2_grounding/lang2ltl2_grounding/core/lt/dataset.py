@@ -44,6 +44,7 @@ __all__ = [
     "Split",
     "augment",
     "canonical_symbols",
+    "compose",
     "default_data_dir",
     "formula_split",
     "is_consistent",
@@ -357,6 +358,18 @@ CONJUNCTIONS: tuple[str, ...] = (
 )
 
 
+#: A global avoidance as a clause of another command ("go to a then b, while avoiding c").
+AVOIDANCE_CLAUSES: tuple[str, ...] = (
+    ", while avoiding {}", " while avoiding {}", ", avoiding {}", " avoiding {}",
+    ", while staying away from {}", " while keeping away from {}", ", without going to {}",
+    " without ever going to {}", ", without entering {}", ", never going to {}",
+    ", but never go to {}", " but never visit {}", ", and never go to {}", ", and never enter {}",
+    ", and always avoid {}", " and always avoid {}", ", always avoiding {}",
+    ", and do not go to {}", ", but do not enter {}", ", and stay away from {}",
+    ", steering clear of {}", " and keep away from {}", ", never passing through {}",
+)
+
+
 def _rename(tokens: Sequence[str], mapping: dict[str, str]) -> list[str]:
     return [mapping.get(token, token) for token in tokens]
 
@@ -505,15 +518,39 @@ def augment(
         for _ in range(repeats):
             new_tokens = _paraphrase(tokens, rng, 0.5)
             pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
+    pairs.extend(compose([*examples, *generated], compositions, rng, max_target_length))
+    for _, prefix in pairs:
+        _check_prefix(prefix)
+    if excluded:
+        pairs = [pair for pair in pairs if renamed_utterance(pair[0]) not in excluded]
+    return pairs
+
+
+def compose(
+    examples: Sequence[Example],
+    count: int,
+    rng: random.Random,
+    max_target_length: int = 120,
+) -> list[tuple[str, tuple[str, ...]]]:
+    """Return ``count`` conjunctions of two commands of different patterns over disjoint symbols.
+
+    The two commands' symbols are renamed in order of appearance (the second's after the
+    first's), each part is paraphrased with probability 0.3, they are joined by one of
+    ``CONJUNCTIONS`` and noised with probability 0.5; the target is ``& first second``.
+    Fewer come back when the examples do not allow that many (after 20 tries per command).
+    """
     by_pattern: dict[str, list[Example]] = {}
-    for example in (*examples, *generated):
+    for example in examples:
         by_pattern.setdefault(example.pattern, []).append(example)
     patterns = sorted(by_pattern)
-    made = 0
+    pairs: list[tuple[str, tuple[str, ...]]] = []
     attempts = 0
-    while made < compositions and attempts < compositions * 20 and len(patterns) > 1:
+    while len(pairs) < count and attempts < count * 20 and len(patterns) > 1:
         attempts += 1
         first_pattern, second_pattern = rng.sample(patterns, 2)
+        if (rng.random() < 0.25 and first_pattern != "global_avoidance"
+                and "global_avoidance" in by_pattern):
+            second_pattern = "global_avoidance"  # the most common addition to a robot command
         first = rng.choice(by_pattern[first_pattern])
         second = rng.choice(by_pattern[second_pattern])
         first_count = len(_formula_symbols(first.prefix))
@@ -529,16 +566,18 @@ def augment(
             first_tokens = _paraphrase(first_tokens, rng, 0.5)
         if rng.random() < 0.3:
             second_tokens = _paraphrase(second_tokens, rng, 0.5)
-        text = " ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " " + " ".join(second_tokens)
+        second_text = " ".join(second_tokens)
+        if second.pattern == "global_avoidance" and rng.random() < 0.5:
+            # an avoidance often comes as a clause of the first command: "..., while avoiding c"
+            avoided = sorted(_formula_symbols(second_prefix), key=SYMBOLS.index)
+            listed = avoided[0] if len(avoided) == 1 else (
+                ", ".join(avoided[:-1]) + rng.choice((" and ", " or ", ", and ")) + avoided[-1])
+            text = " ".join(first_tokens) + rng.choice(AVOIDANCE_CLAUSES).format(listed)
+        else:
+            text = " ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " " + second_text
         if rng.random() < 0.5:
             text = _noise(text, rng)
-        prefix = ("&", *first_prefix, *second_prefix)
-        pairs.append((text, prefix))
-        made += 1
-    for _, prefix in pairs:
-        _check_prefix(prefix)
-    if excluded:
-        pairs = [pair for pair in pairs if renamed_utterance(pair[0]) not in excluded]
+        pairs.append((text, ("&", *first_prefix, *second_prefix)))
     return pairs
 
 

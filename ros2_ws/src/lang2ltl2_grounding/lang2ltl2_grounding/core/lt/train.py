@@ -80,7 +80,8 @@ class TrainingOptions:
     threads: int = 1
     permutations: int = 3
     paraphrases: int = 2
-    compositions: int = 2000
+    compositions: int = 4000
+    validation_compositions: int = 100
     balance_patterns: bool = True
     templates: int = 4000
     embedding_size: int = 96
@@ -99,7 +100,8 @@ def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
     for sources, targets in lt_dataset._PARAPHRASES:
         for phrase in (*sources, *targets):
             words.update(tokenize(phrase))
-    for phrase in (*lt_dataset._PREFIXES, *lt_dataset._SUFFIXES, *lt_dataset.CONJUNCTIONS):
+    for phrase in (*lt_dataset._PREFIXES, *lt_dataset._SUFFIXES, *lt_dataset.CONJUNCTIONS,
+                   *lt_dataset.AVOIDANCE_CLAUSES):
         words.update(tokenize(phrase))
     for item in generate_labelled(random.Random(0), 20_000):
         words.update(tokenize(item.utterance))
@@ -291,8 +293,14 @@ def train(
         lambda step: min(1.0, (step + 1) / options.warmup_steps)
         * 0.5 * (1 + math.cos(math.pi * min(step, total_steps) / total_steps)),
     )
-    validation_utterances = [e.utterance for e in split.validation]
-    validation_targets = [compress(e.prefix) for e in split.validation]
+    # Validation (picks the epoch): the split's validation commands (symmetric patterns in
+    # mention order, as trained) plus compositions of them, which the dataset itself lacks.
+    validation = [lt_dataset.mention_ordered(e) for e in split.validation]
+    validation_pairs = [(e.utterance, e.prefix) for e in validation] + lt_dataset.compose(
+        [e for e in validation if lt_dataset.is_consistent(e)],
+        options.validation_compositions, random.Random(options.seed + 999))
+    validation_utterances = [text for text, _ in validation_pairs]
+    validation_targets = [compress(prefix) for _, prefix in validation_pairs]
     best_accuracy = -1.0
     best_epoch = -1
     best_path = out_dir / checkpoint_name
