@@ -60,6 +60,9 @@ class EvaluationResult:
     correct: int = 0
     per_pattern: dict[str, list[int]] = field(default_factory=dict)
     failures: list[tuple[str, str, str]] = field(default_factory=list)
+    #: Confidence of each translated answer, right and wrong (refusals have none).
+    right_confidences: list[float] = field(default_factory=list)
+    wrong_confidences: list[float] = field(default_factory=list)
 
     @property
     def accuracy(self) -> float:
@@ -106,6 +109,9 @@ def evaluate(
     for example, output in zip(examples, outputs, strict=True):
         predicted = output.lifted_ltl if isinstance(output, Translation) else f"<{output}>"
         ok = isinstance(output, Translation) and equivalent(predicted, example.infix)
+        if isinstance(output, Translation):
+            (result.right_confidences if ok else result.wrong_confidences).append(
+                output.confidence)
         counts = result.per_pattern.setdefault(example.pattern, [0, 0])
         counts[1] += 1
         result.total += 1
@@ -141,6 +147,13 @@ def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) 
     for result in results:
         lines.append(f"{result.name:48s} {result.correct:8d} {result.total:6d} "
                      f"{100 * result.accuracy:8.2f}%")
+    for result in results:
+        if result.right_confidences and result.wrong_confidences:
+            right = sorted(result.right_confidences)
+            wrong = sorted(result.wrong_confidences)
+            lines.append(f"  confidence, {result.name}: right answers min {right[0]:.2f} median "
+                         f"{right[len(right) // 2]:.2f}; wrong answers min {wrong[0]:.2f} "
+                         f"median {wrong[len(wrong) // 2]:.2f}")
     if per_pattern:
         for result in results:
             lines.append("")

@@ -33,9 +33,10 @@ __all__ = [
     "make_translator",
 ]
 
-#: Below this mean token probability a translation is refused (TranslationError). Correct
-#: answers on the utterance test split and the new phrasings all score above 0.86; the model is
-#: over-confident, so wrong answers mostly score high too: the threshold only stops garbage.
+#: Below this mean token probability a translation is refused (TranslationError). Right answers
+#: on the test sets score above it (``lang2ltl2 lt eval`` prints the confidence ranges); the
+#: model is over-confident, so wrong answers mostly score high too: the threshold only stops
+#: garbage, it is no error detector.
 DEFAULT_MIN_CONFIDENCE = 0.5
 #: Longer commands are refused: the model never saw one that long.
 MAX_COMMAND_WORDS = 120
