@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 1286565484
+    nanoseconds: 3014711957
   files:
   - duration:
-      nanoseconds: 1286565484
+      nanoseconds: 3014711957
     message_count: 21
     path: grounding_regression.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797066553728019104
+      nanoseconds_since_epoch: 1797075410354845318
   message_count: 21
   relative_file_paths:
   - grounding_regression.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797066553728019104
+    nanoseconds_since_epoch: 1797075410354845318
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 7
