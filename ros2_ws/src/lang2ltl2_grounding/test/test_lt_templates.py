@@ -39,12 +39,12 @@ def test_labels_are_pattern_formulas(labelled) -> None:  # noqa: ANN001
     for item in labelled:
         assert item.pattern in PATTERNS
         if item.pattern in COUNTED_PATTERNS:
-            assert item.symbols == ("a",) and item.count in range(1, 6)
+            assert item.symbols == ("a",) and item.repetitions in range(1, 6)
         else:
-            assert item.count is None
+            assert item.repetitions is None
             assert item.symbols == SYMBOLS[: len(item.symbols)]
             assert len(item.symbols) in SIZES[item.pattern]
-        assert item.prefix == tuple(pattern_prefix(item.pattern, item.symbols, item.count))
+        assert item.prefix == tuple(pattern_prefix(item.pattern, item.symbols, item.repetitions))
 
 
 def test_generate_returns_pairs_of_labelled() -> None:
@@ -74,7 +74,7 @@ def test_all_patterns_and_sizes_appear(labelled) -> None:  # noqa: ANN001
     patterns = Counter(item.pattern for item in labelled)
     assert set(patterns) == set(PATTERNS)
     assert min(patterns.values()) > 3000 / 15 * 0.6
-    sizes = {(item.pattern, item.count or len(item.symbols)) for item in labelled}
+    sizes = {(item.pattern, item.repetitions or len(item.symbols)) for item in labelled}
     assert sizes == {(p, n) for p in PATTERNS for n in SIZES[p]}
 
 

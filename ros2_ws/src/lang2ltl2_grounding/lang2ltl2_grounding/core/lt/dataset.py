@@ -489,10 +489,10 @@ def augment(
     held_out_formulas = set(exclude_formulas)
     generated = [
         mention_ordered(Example(item.utterance, item.prefix, "", item.pattern,
-                                item.count or len(item.symbols)))
+                                item.repetitions or len(item.symbols)))
         for item in generate_labelled(random.Random(seed * 7919 + 1), templates)
         if renamed_utterance(item.utterance) not in excluded
-        and (item.pattern, item.count or len(item.symbols)) not in held_out_formulas
+        and (item.pattern, item.repetitions or len(item.symbols)) not in held_out_formulas
     ]
     for example in generated:
         text = example.utterance

@@ -66,7 +66,7 @@ class Labelled(NamedTuple):
     utterance: str
     pattern: str
     symbols: tuple[str, ...]
-    count: int | None
+    repetitions: int | None  # the count of a counted pattern, else None
     prefix: tuple[str, ...]
 
 
