@@ -215,15 +215,15 @@ def renamed_utterance(utterance: str) -> str:
 
 def utterance_split(examples: Sequence[Example], seed: int = 0) -> Split:
     """Split 80/10/10 on distinct renamed utterances (sorted, shuffled with ``Random(seed)``)."""
-    keys = sorted({renamed_utterance(example.utterance) for example in examples})
+    renamed = [renamed_utterance(example.utterance) for example in examples]
+    keys = sorted(set(renamed))
     random.Random(seed).shuffle(keys)
-    train, validation, test = _cut(keys, (0.8, 0.1, 0.1))
-    return Split(
-        name=f"utterance-seed{seed}",
-        train=tuple(e for e in examples if renamed_utterance(e.utterance) in train),
-        validation=tuple(e for e in examples if renamed_utterance(e.utterance) in validation),
-        test=tuple(e for e in examples if renamed_utterance(e.utterance) in test),
+    parts = _cut(keys, (0.8, 0.1, 0.1))
+    train, validation, test = (
+        tuple(e for e, key in zip(examples, renamed, strict=True) if key in part)
+        for part in parts
     )
+    return Split(name=f"utterance-seed{seed}", train=train, validation=validation, test=test)
 
 
 def formula_split(examples: Sequence[Example], seed: int = 0) -> Split:
@@ -231,18 +231,16 @@ def formula_split(examples: Sequence[Example], seed: int = 0) -> Split:
 
     A row whose renamed utterance is also a test row's is left out of train and validation.
     """
-    test = tuple(e for e in examples if (e.pattern, e.nprops) in HELD_OUT_FORMULAS)
-    test_keys = {renamed_utterance(e.utterance) for e in test}
-    rest = [e for e in examples if renamed_utterance(e.utterance) not in test_keys]
-    keys = sorted({renamed_utterance(e.utterance) for e in rest})
+    renamed = [renamed_utterance(example.utterance) for example in examples]
+    is_test = [(e.pattern, e.nprops) in HELD_OUT_FORMULAS for e in examples]
+    test = tuple(e for e, held_out in zip(examples, is_test, strict=True) if held_out)
+    test_keys = {key for key, held_out in zip(renamed, is_test, strict=True) if held_out}
+    rest = [(e, key) for e, key in zip(examples, renamed, strict=True) if key not in test_keys]
+    keys = sorted({key for _, key in rest})
     random.Random(seed).shuffle(keys)
-    train, validation = _cut(keys, (0.9, 0.1))
-    return Split(
-        name="formula-holdout",
-        train=tuple(e for e in rest if renamed_utterance(e.utterance) in train),
-        validation=tuple(e for e in rest if renamed_utterance(e.utterance) in validation),
-        test=test,
-    )
+    train, validation = (tuple(e for e, key in rest if key in part)
+                         for part in _cut(keys, (0.9, 0.1)))
+    return Split(name="formula-holdout", train=train, validation=validation, test=test)
 
 
 # --- augmentation ---------------------------------------------------------------------------
@@ -433,8 +431,6 @@ def is_consistent(example: Example) -> bool:
     return _formula_symbols(example.prefix) == set(symbols_in_order(tokenize(example.utterance)))
 
 
-
-
 def mention_ordered(example: Example) -> Example:
     """For a symmetric pattern, put the symbols into the formula in order of mention.
 
@@ -566,7 +562,6 @@ def compose(
             first_tokens = _paraphrase(first_tokens, rng, 0.5)
         if rng.random() < 0.3:
             second_tokens = _paraphrase(second_tokens, rng, 0.5)
-        second_text = " ".join(second_tokens)
         if second.pattern == "global_avoidance" and rng.random() < 0.5:
             # an avoidance often comes as a clause of the first command: "..., while avoiding c"
             avoided = sorted(_formula_symbols(second_prefix), key=SYMBOLS.index)
@@ -574,7 +569,8 @@ def compose(
                 ", ".join(avoided[:-1]) + rng.choice((" and ", " or ", ", and ")) + avoided[-1])
             text = " ".join(first_tokens) + rng.choice(AVOIDANCE_CLAUSES).format(listed)
         else:
-            text = " ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " " + second_text
+            text = (" ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " "
+                    + " ".join(second_tokens))
         if rng.random() < 0.5:
             text = _noise(text, rng)
         pairs.append((text, ("&", *first_prefix, *second_prefix)))

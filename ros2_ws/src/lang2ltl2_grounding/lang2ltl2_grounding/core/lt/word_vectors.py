@@ -30,6 +30,8 @@ class WordVectors:
     """Word -> frozen vector (mean MiniLM word-piece input embedding), loaded once, cached."""
 
     _shared: dict[str, tuple[object, torch.Tensor]] = {}
+    #: Word -> vector, per model folder, shared by every instance (one is made per batch).
+    _caches: dict[str, dict[str, torch.Tensor]] = {}
     _lock = threading.Lock()
 
     def __init__(self, model_path: Path | str | None = None) -> None:
@@ -39,7 +41,7 @@ class WordVectors:
 
             model_path = packaged_model_path()
         self.model_path = str(model_path)
-        self._cache: dict[str, torch.Tensor] = {}
+        self._cache = self._caches.setdefault(self.model_path, {})
 
     def _load(self) -> tuple[object, torch.Tensor]:
         with self._lock:
