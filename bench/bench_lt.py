@@ -28,13 +28,17 @@ def main() -> None:
     args = parser.parse_args()
 
     import torch
+    from lang2ltl2_grounding.core.errors import ModelFileError
     from lang2ltl2_grounding.core.lt.dataset import load_dataset
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
 
     if args.threads:
         torch.set_num_threads(args.threads)
     started = time.perf_counter()
-    translator = EmbeddedTranslator(args.model_dir)
+    try:
+        translator = EmbeddedTranslator(args.model_dir)
+    except ModelFileError as error:
+        raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
     utterances = [example.utterance for example in load_dataset()]
     for utterance in utterances[:20]:

@@ -1117,3 +1117,11 @@ def generate(rng: random.Random, count: int) -> list[tuple[str, tuple[str, ...]]
     """Return ``count`` (utterance, prefix-formula tokens) pairs, patterns and sizes balanced."""
     return [(item.utterance, item.prefix) for item in generate_labelled(rng, count)]
 
+
+
+if __name__ == "__main__":  # python -m lang2ltl2_grounding.core.lt.templates: the figures
+    counts = frame_counts()
+    print(f"{sum(counts.values())} frames: " + ", ".join(f"{p} {n}" for p, n in counts.items()))
+    for total in (3_000, 20_000):
+        distinct = {item.utterance for item in generate_labelled(random.Random(0), total)}
+        print(f"{len(distinct)} distinct commands in {total} (seed 0)")
