@@ -7,7 +7,7 @@ milliseconds. Batch: 1,000 dataset commands (cycled) through one ``translate_bat
 wall time in seconds. torch keeps its default thread count unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
-    python bench/bench_lt.py --model-dir /tmp/other_model --threads 1
+    python bench/bench_lt.py --model-dir /tmp/other_model --threads 1 --beam-size 1
 """
 
 from __future__ import annotations
@@ -25,6 +25,8 @@ def main() -> None:
     parser.add_argument("--commands", type=int, default=200)
     parser.add_argument("--batch", type=int, default=1000)
     parser.add_argument("--threads", type=int, default=0, help="torch threads (0: default)")
+    parser.add_argument("--beam-size", type=int, default=None,
+                        help="beams of the constrained search (default: the translator's)")
     args = parser.parse_args()
 
     import torch
@@ -36,7 +38,8 @@ def main() -> None:
         torch.set_num_threads(args.threads)
     started = time.perf_counter()
     try:
-        translator = EmbeddedTranslator(args.model_dir)
+        options = {} if args.beam_size is None else {"beam_size": args.beam_size}
+        translator = EmbeddedTranslator(args.model_dir, **options)
     except ModelFileError as error:
         raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
@@ -53,8 +56,10 @@ def main() -> None:
     started = time.perf_counter()
     results = translator.translate_batch(batch)
     batch_s = time.perf_counter() - started
-    print(f"model {translator.path} (loaded in {load_s:.2f} s), torch threads "
-          f"{torch.get_num_threads()}")
+    parameters = sum(p.numel() for model, _ in translator.members for p in model.parameters())
+    print(f"model {translator.path} ({len(translator.members)} member(s), {parameters:,} "
+          f"parameters, beam size {translator.beam_size}, loaded in {load_s:.2f} s), torch "
+          f"threads {torch.get_num_threads()}")
     print(f"batch size 1, {len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
           f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
     print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")

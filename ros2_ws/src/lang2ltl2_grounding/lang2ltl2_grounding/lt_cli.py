@@ -50,6 +50,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     translate.add_argument("--min-confidence", type=float, default=None,
                            help="embedded: refuse translations below this mean token "
                                 "probability (default 0.5)")
+    translate.add_argument("--beam-size", type=_positive, default=None,
+                           help="embedded: beams of the constrained search (default 1: greedy)")
     translate.set_defaults(func=_run_translate)
 
     lt = subparsers.add_parser("lt", help="train or evaluate the embedded LT model",
@@ -67,8 +69,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--split-seed", type=int, choices=range(5), default=0, metavar="N",
                        help="utterance split seed 0-4 (default 0: the shipped model; others "
                             "only to measure the recipe on the other splits)")
-    train.add_argument("--threads", type=int, default=1,
-                       help="torch threads (1 makes the run reproducible; default 1)")
+    train.add_argument("--members", type=_positive, default=None,
+                       help="models in the ensemble, trained in parallel processes (default "
+                            "2, the shipped ones)")
+    train.add_argument("--threads", type=_positive, default=1,
+                       help="torch threads per member (1 makes the run reproducible; default "
+                            "1)")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=_run_train)
     evaluate = lt_commands.add_parser(
@@ -84,6 +90,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--no-retrieval", action="store_true",
                           help="skip the retrieval baseline (faster)")
     evaluate.add_argument("--failures", action="store_true", help="list every wrong answer")
+    evaluate.add_argument("--beam-size", type=_positive, default=1,
+                          help="beams of the constrained search (default 1: greedy)")
+    evaluate.add_argument("--member", type=int, default=None, metavar="I",
+                          help="score only ensemble member I (0-based) of each checkpoint "
+                               "(default: the whole ensemble)")
     evaluate.set_defaults(func=_run_eval)
 
 
@@ -98,7 +109,19 @@ def _make_translator(args: argparse.Namespace) -> Any:
         options["model_dir"] = args.model_dir
     if args.min_confidence is not None:
         options["min_confidence"] = args.min_confidence
+    if args.beam_size is not None:
+        options["beam_size"] = args.beam_size
     return make_translator("embedded", **options)
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
+    return value
 
 
 def _answer(command: str, result: Any) -> dict[str, Any]:
@@ -163,6 +186,8 @@ def _run_train(args: argparse.Namespace) -> int:
         options = TrainingOptions(split=split, threads=args.threads, split_seed=args.split_seed)
         if args.epochs is not None:
             options = replace(options, epochs=args.epochs)
+        if args.members is not None:
+            options = replace(options, members=args.members)
         name = CHECKPOINT_NAME if split == "utterance" else FORMULA_CHECKPOINT_NAME
         try:
             train(args.out, options, progress=not args.no_progress, checkpoint_name=name)
@@ -178,7 +203,7 @@ def _run_eval(args: argparse.Namespace) -> int:
 
     try:
         results = run_evaluation(args.split, args.model_dir, retrieval=not args.no_retrieval,
-                                 seed=args.seed)
+                                 seed=args.seed, beam_size=args.beam_size, member=args.member)
     except (GroundingError, FileNotFoundError, ValueError) as error:
         print(f"lang2ltl2 lt eval: {error}", file=sys.stderr)
         return 2

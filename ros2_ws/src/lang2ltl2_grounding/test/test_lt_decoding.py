@@ -6,7 +6,13 @@ import torch
 from apmdp_planner.core.ltl import atomic_propositions, prefix_to_infix
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lang2ltl2_grounding.core.lt.decoding import ANY, can_finish, greedy_decode, token_mask
+from lang2ltl2_grounding.core.lt.decoding import (
+    ANY,
+    beam_decode,
+    can_finish,
+    greedy_decode,
+    token_mask,
+)
 from lang2ltl2_grounding.core.lt.macros import (
     CHAIN_MACROS,
     COUNT_MACROS,
@@ -20,14 +26,25 @@ VOCABULARY = target_vocabulary()
 BOS = VOCABULARY.index["<bos>"]
 
 
-def _random_step(seed: int, batch: int, scale: float):  # noqa: ANN202
-    generator = torch.Generator().manual_seed(seed)
+class _RandomStep:
+    """Random logits for ``rows`` rows; ``select`` checks the rows it is given."""
 
-    def step(previous: torch.Tensor) -> torch.Tensor:
-        assert previous.shape == (batch,)
-        return torch.randn(batch, len(VOCABULARY), generator=generator) * scale
+    def __init__(self, seed: int, rows: int, scale: float) -> None:
+        self.generator = torch.Generator().manual_seed(seed)
+        self.rows = rows
+        self.scale = scale
 
-    return step
+    def __call__(self, previous: torch.Tensor) -> torch.Tensor:
+        assert previous.shape == (self.rows,)
+        return torch.randn(self.rows, len(VOCABULARY), generator=self.generator) * self.scale
+
+    def select(self, rows: torch.Tensor) -> None:
+        assert rows.shape == (self.rows,)
+        assert 0 <= int(rows.min()) and int(rows.max()) < self.rows
+
+
+def _random_step(seed: int, batch: int, scale: float) -> _RandomStep:
+    return _RandomStep(seed, batch, scale)
 
 
 @settings(max_examples=60, deadline=None)
@@ -38,12 +55,13 @@ def _random_step(seed: int, batch: int, scale: float):  # noqa: ANN202
         max_size=4),
     scale=st.sampled_from([0.1, 1.0, 10.0, 100.0]),
     max_length=st.integers(9, 60),
+    beam_size=st.sampled_from([1, 2, 4]),
 )
 def test_any_logits_give_a_well_formed_formula(  # noqa: ANN001
-        seed, symbol_sets, scale, max_length) -> None:
+        seed, symbol_sets, scale, max_length, beam_size) -> None:
     allowed = [frozenset(s) for s in symbol_sets]
-    decoded = greedy_decode(_random_step(seed, len(allowed), scale), VOCABULARY.tokens, BOS,
-                            allowed, max_length=max_length)
+    decoded = beam_decode(_random_step(seed, len(allowed) * beam_size, scale),
+                          VOCABULARY.tokens, BOS, allowed, beam_size, max_length=max_length)
     assert len(decoded) == len(allowed)
     for row, symbols in zip(decoded, allowed, strict=True):
         assert 1 <= len(row.tokens) <= max_length
@@ -70,6 +88,48 @@ def test_logits_favoring_padding_still_decode() -> None:
     (row,) = greedy_decode(step, VOCABULARY.tokens, BOS, [frozenset({"a", "b"})], max_length=20)
     assert len(row.tokens) <= 20
     assert set(atomic_propositions(prefix_to_infix(list(expand(row.tokens))))) == {"a", "b"}
+
+
+def _table_step(first: dict[str, float], after: dict[str, dict[str, float]], rows: int):  # noqa: ANN202
+    """Logits from the previous token only: ``first`` after BOS, ``after[token]`` later."""
+
+    def logits(weights: dict[str, float]) -> torch.Tensor:
+        row = torch.full((len(VOCABULARY),), -20.0)
+        for token, probability in weights.items():
+            row[VOCABULARY.index[token]] = float(torch.tensor(probability).log())
+        return row
+
+    table = {BOS: logits(first)} | {VOCABULARY.index[t]: logits(w) for t, w in after.items()}
+    flat = logits({})
+
+    class Step:
+        def __call__(self, previous: torch.Tensor) -> torch.Tensor:
+            assert previous.shape == (rows,)
+            return torch.stack([table.get(int(p), flat) for p in previous])
+
+        def select(self, selected: torch.Tensor) -> None:
+            assert selected.shape == (rows,)
+
+    return Step()
+
+
+def test_beam_search_finds_the_likelier_formula_greedy_misses() -> None:
+    # X is likelier than F at first, but after X nothing is likely; F a is 0.4 * 0.9 = 0.36.
+    first = {"X": 0.5, "F": 0.4}
+    after = {"F": {"a": 0.9}, "X": {"a": 0.05, "G": 0.05}}
+    allowed = [frozenset({"a"})]
+    (greedy,) = greedy_decode(_table_step(first, after, 1), VOCABULARY.tokens, BOS, allowed)
+    (beam,) = beam_decode(_table_step(first, after, 2), VOCABULARY.tokens, BOS, allowed, 2)
+    assert greedy.tokens[0] == "X"
+    assert beam.tokens == ("F", "a")
+    assert abs(beam.confidence - (0.4 / 0.9 + 1.0) / 2) < 1e-3  # softmax renormalizes
+
+
+def test_beam_search_of_one_is_greedy() -> None:
+    allowed = [frozenset({"a", "b"}), frozenset({"a", "b", "c"})]
+    greedy = greedy_decode(_random_step(7, 2, 3.0), VOCABULARY.tokens, BOS, allowed)
+    beam = beam_decode(_random_step(7, 2, 3.0), VOCABULARY.tokens, BOS, allowed, 1)
+    assert greedy == beam
 
 
 def test_can_finish() -> None:

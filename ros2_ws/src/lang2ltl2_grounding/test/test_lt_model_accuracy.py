@@ -1,10 +1,11 @@
 """The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI.
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
-shipped model measures 109/117 = 93.2% on the utterance split's seed-0 test part, 69/76 =
-90.8% on the hand-written new phrasings and 135/150 = 90.0% on the independently written ones
-(models/lt/MODEL_CARD.md); the issue's targets (99.5% and 95%) are NOT reached, so the floors
-sit just under the measured values.
+shipped two-model ensemble measures 108/117 = 92.3% on the utterance split's seed-0 test part,
+74/76 = 97.4% on the hand-written new phrasings and 140/150 = 93.3% on the independently
+written ones (models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT
+reached, nor 95% on the independent phrasings, so the floors sit just under the measured
+values.
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep (measured: 0.932, 0.908, 0.900; targets 0.995 and 0.95).
-UTTERANCE_TEST_FLOOR = 0.93
-NEW_PHRASINGS_FLOOR = 0.90
-INDEPENDENT_PHRASINGS_FLOOR = 0.89
+#: Floors the shipped model must keep (measured: 0.923, 0.974, 0.933; targets 0.995 and 0.95).
+UTTERANCE_TEST_FLOOR = 0.92
+NEW_PHRASINGS_FLOOR = 0.97
+INDEPENDENT_PHRASINGS_FLOOR = 0.93
 
 
 @pytest.fixture(scope="module")

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import torch
 
@@ -33,7 +34,9 @@ __all__ = [
     "DEFAULT_MAX_LENGTH",
     "DecodedFormula",
     "Slot",
+    "StepFunction",
     "advance",
+    "beam_decode",
     "can_finish",
     "greedy_decode",
     "token_mask",
@@ -131,6 +134,16 @@ def token_mask(
     return result
 
 
+class StepFunction(Protocol):
+    """One decoder step over a batch of rows, keeping its own recurrent state."""
+
+    def __call__(self, previous: torch.Tensor) -> torch.Tensor:
+        """Map the previous token ids (rows,) to next-token logits (rows, vocabulary)."""
+
+    def select(self, rows: torch.Tensor) -> None:
+        """Keep (and reorder, repeat) the state of the given rows (beam search)."""
+
+
 def greedy_decode(
     step: Callable[[torch.Tensor], torch.Tensor],
     target_tokens: Sequence[str],
@@ -138,58 +151,105 @@ def greedy_decode(
     allowed_symbols: Sequence[frozenset[str]],
     max_length: int = DEFAULT_MAX_LENGTH,
 ) -> list[DecodedFormula]:
-    """Greedy constrained decoding of a batch.
+    """Greedy constrained decoding of a batch (``beam_decode`` with one beam).
 
     ``step`` maps the previous token ids (batch,) to next-token logits (batch, vocabulary) and
     keeps its own recurrent state; it is called once per step for the whole batch (finished
-    rows are fed their last token and ignored). ``allowed_symbols[i]`` are the symbols row i
-    may (and must) use; each must be non-empty. Confidence is the mean of the unconstrained
-    softmax probability of the chosen tokens.
+    rows are fed padding and ignored). ``allowed_symbols[i]`` are the symbols row i may (and
+    must) use; each must be non-empty. Confidence is the mean of the unconstrained softmax
+    probability of the chosen tokens.
+    """
+    return beam_decode(step, target_tokens, bos_id, allowed_symbols, 1, max_length)
+
+
+def beam_decode(
+    step: StepFunction | Callable[[torch.Tensor], torch.Tensor],
+    target_tokens: Sequence[str],
+    bos_id: int,
+    allowed_symbols: Sequence[frozenset[str]],
+    beam_size: int,
+    max_length: int = DEFAULT_MAX_LENGTH,
+) -> list[DecodedFormula]:
+    """Constrained beam search: per command the finished formula of highest log-probability.
+
+    ``step`` works on ``len(allowed_symbols) * beam_size`` rows, command i's beams being rows
+    ``i * beam_size`` to ``(i + 1) * beam_size - 1`` (for ``beam_size`` > 1 it must offer
+    ``select``, called with the surviving rows after every step). Every hypothesis obeys the
+    grammar of ``token_mask``, so the result is well-formed for any logits; confidence as in
+    ``greedy_decode``. Token 0 (padding) is never allowed; a finished beam is continued with
+    it at no cost, so finished and open hypotheses compete on their summed log-probability.
     """
     batch = len(allowed_symbols)
+    width = beam_size
+    if width < 1:
+        raise ValueError(f"beam_size must be at least 1, not {beam_size}")
     for row, symbols in enumerate(allowed_symbols):
         if not symbols:
             raise ValueError(f"row {row}: a formula needs at least one allowed symbol")
         if not can_finish(1, len(symbols), max_length):
             raise ValueError(f"row {row}: {len(symbols)} symbols cannot fit in {max_length}")
-    stacks: list[tuple[Slot, ...]] = [(ANY,)] * batch
-    missing = [frozenset(symbols) for symbols in allowed_symbols]
-    outputs: list[list[str]] = [[] for _ in range(batch)]
-    probabilities: list[list[float]] = [[] for _ in range(batch)]
-    previous = torch.full((batch,), bos_id, dtype=torch.long)
+    rows = batch * width
+    vocabulary = len(target_tokens)
+    stacks: list[tuple[Slot, ...]] = [(ANY,)] * rows
+    missing = [frozenset(allowed_symbols[r // width]) for r in range(rows)]
+    outputs: list[tuple[str, ...]] = [()] * rows
+    probability_sums = [0.0] * rows
+    scores = torch.full((batch, width), float("-inf"))
+    scores[:, 0] = 0.0  # all beams start equal: keep one, or the first step picks duplicates
+    previous = torch.full((rows,), bos_id, dtype=torch.long)
     mask_cache: dict[tuple[object, ...], torch.Tensor] = {}
+    finished_mask = torch.full((vocabulary,), float("-inf"))
+    finished_mask[0] = 0.0
     for position in range(max_length):
-        active = [row for row in range(batch) if stacks[row]]
-        if not active:
+        if not any(stacks):
             break
-        logits = step(previous)
-        probs = torch.softmax(logits.float(), dim=-1)
-        masks = []
-        for row in range(batch):
+        log_probs = torch.log_softmax(step(previous).float(), dim=-1)
+        penalties = []
+        for row in range(rows):
             if not stacks[row]:
-                masks.append(torch.ones(len(target_tokens), dtype=torch.bool))
+                penalties.append(finished_mask)
                 continue
             # Far from the length limit the budget cannot matter: cap it so the cache hits.
             budget = min(max_length - position, len(stacks[row]) + 2 * len(missing[row]) + 4)
-            key = (stacks[row], missing[row], allowed_symbols[row], budget)
-            mask = mask_cache.get(key)
-            if mask is None:
-                mask = torch.tensor(token_mask(target_tokens, *key))
-                mask_cache[key] = mask
-            masks.append(mask)
-        masked = logits.masked_fill(~torch.stack(masks), float("-inf"))
-        chosen = masked.argmax(dim=-1)
-        next_previous = previous.clone()
-        for row in active:
-            token_id = int(chosen[row])
+            key = (stacks[row], missing[row], allowed_symbols[row // width], budget)
+            penalty = mask_cache.get(key)
+            if penalty is None:
+                allowed = torch.tensor(token_mask(target_tokens, *key))
+                penalty = torch.zeros(vocabulary).masked_fill(~allowed, float("-inf"))
+                mask_cache[key] = penalty
+            penalties.append(penalty)
+        penalty_matrix = torch.stack(penalties)
+        open_rows = torch.tensor([bool(stack) for stack in stacks])
+        candidates = log_probs.masked_fill(~open_rows.unsqueeze(1), 0.0) + penalty_matrix
+        totals = (scores.reshape(rows, 1) + candidates).reshape(batch, width * vocabulary)
+        scores, flat = totals.topk(width, dim=-1)
+        origins = (flat // vocabulary) + torch.arange(batch).unsqueeze(1) * width
+        origin_list = origins.reshape(-1).tolist()
+        chosen = (flat % vocabulary).reshape(-1).tolist()
+        live = torch.isfinite(scores).reshape(-1).tolist()
+        next_stacks, next_missing, next_outputs, next_sums = [], [], [], []
+        for row, (origin, token_id) in enumerate(zip(origin_list, chosen, strict=True)):
+            stack = stacks[origin]
+            if not live[row] or not stack:  # a dead slot, or a finished beam carried on
+                next_stacks.append(() if not live[row] else stack)
+                next_missing.append(missing[origin])
+                next_outputs.append(outputs[origin])
+                next_sums.append(probability_sums[origin])
+                chosen[row] = 0
+                continue
             token = target_tokens[token_id]
-            outputs[row].append(token)
-            probabilities[row].append(float(probs[row, token_id]))
-            stacks[row] = advance(stacks[row], token)
-            missing[row] = missing[row] - {token}
-            next_previous[row] = token_id
-        previous = next_previous
-    return [
-        DecodedFormula(tuple(tokens), sum(probs_) / len(probs_))
-        for tokens, probs_ in zip(outputs, probabilities, strict=True)
-    ]
+            next_stacks.append(advance(stack, token))
+            next_missing.append(missing[origin] - {token})
+            next_outputs.append((*outputs[origin], token))
+            next_sums.append(probability_sums[origin] + float(log_probs[origin, token_id].exp()))
+        stacks, missing, outputs, probability_sums = (
+            next_stacks, next_missing, next_outputs, next_sums)
+        if width > 1:
+            step.select(origins.reshape(-1))  # type: ignore[union-attr]
+        previous = torch.tensor(chosen, dtype=torch.long)
+    best = scores.argmax(dim=-1).tolist()
+    results = []
+    for command, beam in enumerate(best):
+        row = command * width + beam
+        results.append(DecodedFormula(outputs[row], probability_sums[row] / len(outputs[row])))
+    return results

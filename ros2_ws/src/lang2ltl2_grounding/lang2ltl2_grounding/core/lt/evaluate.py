@@ -170,12 +170,14 @@ def run_evaluation(
     model_dir: Path | str | None = None,
     retrieval: bool = True,
     seed: int = 0,
+    beam_size: int = 1,
+    member: int | None = None,
 ) -> list[EvaluationResult]:
     """Evaluate the shipped models on ``utterance``, ``formula``, ``new`` or ``all``.
 
     ``seed`` picks the utterance split; the model in ``model_dir`` must have been trained on
     that split's train part (its checkpoint says so), else ValueError: any other model has
-    seen part of that test set.
+    seen part of that test set. ``beam_size`` and ``member`` go to ``EmbeddedTranslator``.
     """
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
 
@@ -184,7 +186,8 @@ def run_evaluation(
     examples = load_dataset()
     results = []
     needs_main = split in ("utterance", "new", "all")
-    translator = EmbeddedTranslator(model_dir) if needs_main else None
+    options = {"beam_size": beam_size, "member": member}
+    translator = EmbeddedTranslator(model_dir, **options) if needs_main else None
     if split in ("utterance", "all"):
         assert translator is not None
         utterances = utterance_split(examples, seed)
@@ -205,7 +208,8 @@ def run_evaluation(
                                     baseline.translate_batch, utterances.test))
     if split in ("formula", "all"):
         holdout = formula_split(examples)
-        formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME)
+        formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME,
+                                           **options)
         results.append(evaluate("formula holdout test (embedded)",
                                 formula_model.translate_batch, holdout.test))
         if retrieval:

@@ -25,6 +25,7 @@ from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY
 
 __all__ = [
     "BOS",
+    "EnsembleStep",
     "PAD",
     "UNK",
     "ModelConfig",
@@ -235,7 +236,7 @@ def needs_before(target_ids: torch.Tensor, deltas: torch.Tensor) -> torch.Tensor
 
 
 class StepDecoder:
-    """Adapter from the model to ``decoding.greedy_decode``'s one-step function.
+    """Adapter from the model to ``decoding.beam_decode``'s one-step function.
 
     Runs the decoder one step at a time with ``torch.gru_cell`` on the GRU's own weights (the
     same arithmetic as ``Seq2Seq.decode``, without nn.GRU's per-call overhead) and the attention
@@ -261,6 +262,14 @@ class StepDecoder:
         self.position = 0
         self.need = torch.ones(source.shape[0], dtype=torch.long)
 
+    def select(self, rows: torch.Tensor) -> None:
+        """Keep the state of the given rows, in that order (``decoding.beam_decode``)."""
+        self.memory = self.memory.index_select(0, rows)
+        self.keys = self.keys.index_select(0, rows)
+        self.invalid = self.invalid.index_select(0, rows)
+        self.layers = [layer.index_select(0, rows) for layer in self.layers]
+        self.need = self.need.index_select(0, rows)
+
     def __call__(self, previous: torch.Tensor) -> torch.Tensor:
         """Feed the previous ids (batch,) and return the next logits (batch, vocabulary)."""
         model = self.model
@@ -283,3 +292,28 @@ class StepDecoder:
         combined = torch.tanh(model.combine(torch.cat([hidden, context], dim=-1)))
         self.position += 1
         return model.output(combined)
+
+
+class EnsembleStep:
+    """Several models' ``StepDecoder`` as one: the mean of their log-probabilities.
+
+    Softmax of the result is the normalized geometric mean of the members' distributions.
+    """
+
+    def __init__(self, members: Sequence[StepDecoder]) -> None:
+        """Combine step decoders that run on the same rows."""
+        if not members:
+            raise ValueError("an ensemble needs at least one model")
+        self.members = list(members)
+
+    def select(self, rows: torch.Tensor) -> None:
+        """Keep the given rows in every member."""
+        for member in self.members:
+            member.select(rows)
+
+    def __call__(self, previous: torch.Tensor) -> torch.Tensor:
+        """Feed the previous ids (rows,) to every member; return the mean log-probabilities."""
+        total = torch.log_softmax(self.members[0](previous), dim=-1)
+        for member in self.members[1:]:
+            total = total + torch.log_softmax(member(previous), dim=-1)
+        return total / len(self.members)

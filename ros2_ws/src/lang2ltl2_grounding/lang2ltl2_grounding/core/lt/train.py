@@ -1,21 +1,27 @@
 """Training of the embedded lifted-translation model (``lang2ltl2 lt train``).
 
-Reproduces the shipped weights: the train part of the utterance split with seed 0, fresh
-augmentation every epoch (seeded by the epoch number), Adam with a linear warm-up and cosine
-decay, word dropout, and the checkpoint with the best validation accuracy (exact prefix match,
-ties to the later epoch). Everything is seeded and runs on one CPU thread by default, so two runs
-on the same torch build give the same weights.
+Reproduces the shipped weights: an ensemble of ``TrainingOptions.members`` models that differ
+only in their seed, each trained in its own process on the train part of the utterance split
+with seed 0, fresh augmentation every epoch (seeded by the epoch number), Adam with a linear
+warm-up and cosine decay, word dropout, keeping its epoch of best validation accuracy (exact
+prefix match, ties to the later epoch). Everything is seeded and each member runs on one CPU
+thread by default, so two runs on the same torch build give the same weights. The members go
+into one checkpoint (``save_checkpoint``, format 2) and are decoded together
+(``decode_tokens``).
 """
 
 from __future__ import annotations
 
 import hashlib
 import math
+import multiprocessing
+import os
 import random
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import torch
 from torch import nn
@@ -28,12 +34,13 @@ from lang2ltl2_grounding.core.lt.dataset import (
     load_dataset,
     tokenize,
 )
-from lang2ltl2_grounding.core.lt.decoding import greedy_decode
+from lang2ltl2_grounding.core.lt.decoding import beam_decode
 from lang2ltl2_grounding.core.lt.evaluate import INDEPENDENT_PHRASINGS_FILE, load_new_phrasings
 from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
     UNK,
+    EnsembleStep,
     ModelConfig,
     Seq2Seq,
     StepDecoder,
@@ -47,18 +54,22 @@ from lang2ltl2_grounding.core.lt.word_vectors import WORD_VECTOR_SIZE, WordVecto
 
 __all__ = [
     "CHECKPOINT_NAME",
+    "Member",
     "TrainingOptions",
     "default_model_dir",
     "build_source_vocabulary",
+    "load_members",
     "decode_batch",
     "decode_tokens",
     "save_checkpoint",
     "train",
+    "train_member",
     "write_checksum",
 ]
 
 CHECKPOINT_NAME = "lt_model.pt"
-CHECKPOINT_FORMAT = 1
+#: 2: a list of ensemble members (1: a single model; still read by ``load_members``).
+CHECKPOINT_FORMAT = 2
 
 
 def default_model_dir() -> Path:
@@ -90,6 +101,8 @@ class TrainingOptions:
     dropout: float = 0.2
     split: str = "utterance"
     word_vectors: bool = True
+    #: Models in the ensemble (seeds seed, seed + 1, ...), decoded together.
+    members: int = 2
 
 
 def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
@@ -147,18 +160,22 @@ def _batches(
 
 
 def decode_tokens(
-    model: Seq2Seq,
-    source_vocabulary: Vocabulary,
+    members: Sequence[tuple[Seq2Seq, Vocabulary]],
     target: Vocabulary,
     token_lists: Sequence[Sequence[str]],
     batch_size: int = 256,
+    beam_size: int = 1,
 ) -> list[tuple[tuple[str, ...], float]]:
-    """Translate tokenized commands to prefix tokens (macros not expanded), constrained greedy.
+    """Translate tokenized commands to prefix tokens (macros not expanded), constrained.
 
-    Symbols are renamed canonically for the model and back in its output. Rows without any
-    lifted symbol are decoded as if every symbol were allowed.
+    ``members`` are (model, source vocabulary) pairs sharing the target vocabulary: one model,
+    or an ensemble whose mean log-probabilities are decoded (``model.EnsembleStep``); greedy
+    for ``beam_size`` 1, else beam search. Symbols are renamed canonically for the models and
+    back in the output. Rows without any lifted symbol are decoded as if every symbol were
+    allowed.
     """
-    model.eval()
+    for model, _ in members:
+        model.eval()
     deltas = need_deltas(target)
     results: list[tuple[tuple[str, ...], float]] = []
     with torch.inference_mode():
@@ -171,9 +188,17 @@ def decode_tokens(
             ]
             words = [[mapping.get(w, w) for w in tokens] or [UNK]
                      for tokens, mapping in zip(chunk, mappings, strict=True)]
-            source = _pad([source_vocabulary.encode(w) for w in words])
-            step = StepDecoder(model, source, deltas, _source_vectors(model, words))
-            decoded = greedy_decode(step, target.tokens, target.index[BOS], allowed)
+            steps = []
+            for model, source_vocabulary in members:
+                source = _pad([source_vocabulary.encode(w) for w in words])
+                vectors = _source_vectors(model, words)
+                if beam_size > 1:  # every command once per beam
+                    source = source.repeat_interleave(beam_size, dim=0)
+                    if vectors is not None:
+                        vectors = vectors.repeat_interleave(beam_size, dim=0)
+                steps.append(StepDecoder(model, source, deltas, vectors))
+            step = steps[0] if len(steps) == 1 else EnsembleStep(steps)
+            decoded = beam_decode(step, target.tokens, target.index[BOS], allowed, beam_size)
             for mapping, row in zip(mappings, decoded, strict=True):
                 inverse = {canonical: symbol for symbol, canonical in mapping.items()}
                 results.append((tuple(inverse.get(t, t) for t in row.tokens), row.confidence))
@@ -187,33 +212,61 @@ def decode_batch(
     utterances: Sequence[str],
     batch_size: int = 256,
 ) -> list[tuple[tuple[str, ...], float]]:
-    """``decode_tokens`` of untokenized utterances."""
-    return decode_tokens(model, source_vocabulary, target,
+    """Greedy ``decode_tokens`` of untokenized utterances by one model."""
+    return decode_tokens([(model, source_vocabulary)], target,
                          [tokenize(text) for text in utterances], batch_size)
 
 
-def save_checkpoint(
-    path: Path,
-    model: Seq2Seq,
-    source_vocabulary: Vocabulary,
-    target: Vocabulary,
-    metadata: dict[str, object],
-) -> None:
-    """Write the weights, vocabularies and metadata to ``path`` and its ``.sha256`` file."""
+@dataclass
+class Member:
+    """One trained model of the ensemble, as stored in the checkpoint."""
+
+    config: dict[str, Any]
+    source_tokens: list[str]
+    target_tokens: list[str]
+    state_dict: dict[str, torch.Tensor]
+    metadata: dict[str, Any]
+
+
+def save_checkpoint(path: Path, members: Sequence[Member], metadata: dict[str, object]) -> None:
+    """Write the members (weights, vocabularies, metadata) to ``path`` and its ``.sha256``."""
+    if not members or len({tuple(m.target_tokens) for m in members}) != 1:
+        raise ValueError("a checkpoint needs members that share one target vocabulary")
     path.parent.mkdir(parents=True, exist_ok=True)
-    state = {name: tensor.detach().clone() for name, tensor in model.state_dict().items()}
     torch.save(
         {
             "format": CHECKPOINT_FORMAT,
-            "config": model.config.to_dict(),
-            "source_tokens": source_vocabulary.tokens,
-            "target_tokens": target.tokens,
-            "state_dict": state,
+            "target_tokens": members[0].target_tokens,
+            "members": [
+                {"config": m.config, "source_tokens": m.source_tokens,
+                 "state_dict": m.state_dict, "metadata": m.metadata}
+                for m in members
+            ],
             "metadata": metadata,
         },
         path,
     )
     write_checksum(path)
+
+
+def load_members(checkpoint: dict[str, Any]) -> tuple[list[tuple[Seq2Seq, Vocabulary]], Vocabulary]:
+    """Return the (model, source vocabulary) pairs and the target vocabulary of a checkpoint.
+
+    Reads format 2 (an ensemble) and format 1 (one model, before ensembles).
+    """
+    if checkpoint.get("format") == 1:
+        records = [checkpoint]
+    elif checkpoint.get("format") == CHECKPOINT_FORMAT:
+        records = checkpoint["members"]
+    else:
+        raise ValueError(f"unknown checkpoint format {checkpoint.get('format')!r}")
+    members = []
+    for record in records:
+        model = Seq2Seq(ModelConfig(**record["config"]))
+        model.load_state_dict(record["state_dict"])
+        model.eval()
+        members.append((model, Vocabulary(record["source_tokens"])))
+    return members, Vocabulary(checkpoint["target_tokens"])
 
 
 def write_checksum(path: Path) -> str:
@@ -230,22 +283,14 @@ def _training_split(options: TrainingOptions) -> lt_dataset.Split:
     return lt_dataset.utterance_split(examples, options.split_seed)
 
 
-def train(
-    out_dir: Path | None = None,
-    options: TrainingOptions | None = None,
-    progress: bool = True,
-    log: Callable[[str], None] = print,
-    checkpoint_name: str = CHECKPOINT_NAME,
-) -> Path:
-    """Train a model and write ``lt_model.pt`` (+ ``.sha256``) into ``out_dir``; return its path.
+def train_member(options: TrainingOptions, index: int = 0, progress: bool = True) -> Member:
+    """Train ensemble member ``index`` (seed ``options.seed + index``); return its best epoch.
 
-    ``out_dir`` defaults to the shipped model folder. The returned checkpoint is the epoch
-    with the best validation accuracy.
+    Runs in its own process under ``train`` (picklable arguments and result).
     """
     from tqdm import tqdm  # only training needs the progress bar
 
-    options = options or TrainingOptions()
-    out_dir = Path(out_dir) if out_dir is not None else default_model_dir()
+    options = replace(options, seed=options.seed + index)
     torch.set_num_threads(options.threads)
     random.seed(options.seed)
     torch.manual_seed(options.seed)
@@ -303,9 +348,10 @@ def train(
     validation_targets = [compress(prefix) for _, prefix in validation_pairs]
     best_accuracy = -1.0
     best_epoch = -1
-    best_path = out_dir / checkpoint_name
+    best_state: dict[str, torch.Tensor] = {}
     started = time.monotonic()
-    bar = tqdm(total=total_steps, desc="lt train", unit="batch", disable=not progress)
+    bar = tqdm(total=total_steps, desc=f"lt train {split.name} member {index}", unit="batch",
+               disable=not progress, position=index)
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):
         pairs = first_pairs if epoch == 0 else epoch_pairs(epoch)
@@ -353,23 +399,73 @@ def train(
                         "validation_exact": accuracy})
         if accuracy >= best_accuracy:
             best_accuracy, best_epoch = accuracy, epoch + 1
-            save_checkpoint(
-                best_path, model, source_vocabulary, target,
-                {
-                    "split": split.name,
-                    "epoch": best_epoch,
-                    "validation_exact_match": best_accuracy,
-                    "options": dict(options.__dict__),
-                    "train_rows": len(split.train),
-                },
-            )
+            best_state = {name: tensor.detach().clone()
+                          for name, tensor in model.state_dict().items()}
     bar.close()
-    elapsed = time.monotonic() - started
-    log(
-        f"trained {options.epochs} epochs in {elapsed / 60:.1f} min; best validation exact match "
-        f"{best_accuracy:.4f} at epoch {best_epoch}; wrote {best_path}"
+    return Member(
+        config=config.to_dict(),
+        source_tokens=source_vocabulary.tokens,
+        target_tokens=target.tokens,
+        state_dict=best_state,
+        metadata={
+            "seed": options.seed,
+            "epoch": best_epoch,
+            "validation_exact_match": best_accuracy,
+            "minutes": round((time.monotonic() - started) / 60, 1),
+            "history": history,
+        },
     )
-    for row in history:
-        log(f"  epoch {int(row['epoch']):3d} loss {row['loss']:.4f} "
-            f"validation {row['validation_exact']:.4f}")
-    return best_path
+
+
+def train(
+    out_dir: Path | None = None,
+    options: TrainingOptions | None = None,
+    progress: bool = True,
+    log: Callable[[str], None] = print,
+    checkpoint_name: str = CHECKPOINT_NAME,
+) -> Path:
+    """Train ``options.members`` models and write them as one checkpoint; return its path.
+
+    The members (seeds ``options.seed``, ``+ 1``, ...) train in parallel processes, one per
+    CPU core at most, each on ``options.threads`` threads; each keeps its epoch of best
+    validation accuracy. ``out_dir`` (default: the shipped model folder) receives
+    ``checkpoint_name`` and its ``.sha256``. The result does not depend on the number of
+    processes.
+    """
+    options = options or TrainingOptions()
+    if options.members < 1:
+        raise ValueError(f"an ensemble needs at least one member, not {options.members}")
+    out_dir = Path(out_dir) if out_dir is not None else default_model_dir()
+    split = _training_split(options)  # fails early (missing dataset) before any process starts
+    started = time.monotonic()
+    processes = max(1, min(options.members, os.cpu_count() or 1))
+    jobs = [(options, index, progress) for index in range(options.members)]
+    if processes == 1:
+        members = [train_member(*job) for job in jobs]
+    else:
+        from tqdm import tqdm
+
+        # One lock for all members' progress bars (tqdm's recipe for process pools).
+        context = multiprocessing.get_context("spawn")
+        with context.Pool(processes, initializer=tqdm.set_lock,
+                          initargs=(context.RLock(),)) as pool:
+            members = pool.starmap(train_member, jobs)
+    path = out_dir / checkpoint_name
+    save_checkpoint(path, members, {
+        "split": split.name,
+        "train_rows": len(split.train),
+        "options": dict(options.__dict__),
+        "members": [{key: value for key, value in member.metadata.items() if key != "history"}
+                    for member in members],
+    })
+    elapsed = time.monotonic() - started
+    log(f"trained {len(members)} member(s) x {options.epochs} epochs in {elapsed / 60:.1f} min "
+        f"({processes} process(es)); wrote {path}")
+    for index, member in enumerate(members):
+        log(f"  member {index} (seed {member.metadata['seed']}): best validation exact match "
+            f"{member.metadata['validation_exact_match']:.4f} at epoch "
+            f"{member.metadata['epoch']}")
+        for row in member.metadata["history"]:
+            log(f"    epoch {int(row['epoch']):3d} loss {row['loss']:.4f} "
+                f"validation {row['validation_exact']:.4f}")
+    return path

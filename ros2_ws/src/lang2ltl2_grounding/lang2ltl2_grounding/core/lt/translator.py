@@ -19,12 +19,17 @@ from apmdp_planner.core.ltl import prefix_to_infix
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.macros import expand
-from lang2ltl2_grounding.core.lt.model import ModelConfig, Seq2Seq, Vocabulary
-from lang2ltl2_grounding.core.lt.train import CHECKPOINT_NAME, decode_tokens, default_model_dir
+from lang2ltl2_grounding.core.lt.train import (
+    CHECKPOINT_NAME,
+    decode_tokens,
+    default_model_dir,
+    load_members,
+)
 from lang2ltl2_grounding.core.lt.word_vectors import WordVectors
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
+    "DEFAULT_BEAM_SIZE",
     "DEFAULT_MIN_CONFIDENCE",
     "MAX_COMMAND_WORDS",
     "EmbeddedTranslator",
@@ -38,6 +43,9 @@ __all__ = [
 #: model is over-confident, so wrong answers mostly score high too: the threshold only stops
 #: garbage, it is no error detector.
 DEFAULT_MIN_CONFIDENCE = 0.5
+#: Beams of the constrained search (1: greedy; wider beams changed no validation answer of the
+#: shipped ensemble, see MODEL_CARD.md, and cost time).
+DEFAULT_BEAM_SIZE = 1
 #: Longer commands are refused: the model never saw one that long.
 MAX_COMMAND_WORDS = 120
 
@@ -88,8 +96,14 @@ class EmbeddedTranslator:
         model_dir: Path | str | None = None,
         min_confidence: float = DEFAULT_MIN_CONFIDENCE,
         checkpoint_name: str = CHECKPOINT_NAME,
+        beam_size: int = DEFAULT_BEAM_SIZE,
+        member: int | None = None,
     ) -> None:
-        """Load and verify the weights; raise ModelFileError naming the file if unusable."""
+        """Load and verify the weights; raise ModelFileError naming the file if unusable.
+
+        ``member`` keeps only that (0-based) model of an ensemble checkpoint (to score the
+        members one by one); ValueError if there is no such member or ``beam_size`` < 1.
+        """
         folder = Path(model_dir) if model_dir is not None else default_model_dir()
         path = folder / checkpoint_name
         checksum_path = path.with_name(path.name + ".sha256")
@@ -111,26 +125,29 @@ class EmbeddedTranslator:
             )
         try:
             checkpoint = torch.load(path, map_location="cpu", weights_only=True)
-            self.source_vocabulary = Vocabulary(checkpoint["source_tokens"])
-            self.target_vocabulary = Vocabulary(checkpoint["target_tokens"])
-            config = ModelConfig(**checkpoint["config"])
-            self.model = Seq2Seq(config)
-            self.model.load_state_dict(checkpoint["state_dict"])
+            self.members, self.target_vocabulary = load_members(checkpoint)
         except Exception as error:  # any unpickling or shape problem means a bad file
             raise ModelFileError(
                 f"cannot load LT model weights {path}: {error}; restore the file from the "
                 "repository or run 'lang2ltl2 lt train'"
             ) from error
-        self.model.eval()
-        if config.word_vector_size:  # load MiniLM's embedding table now, not on the first call
-            WordVectors().vector("go")
+        if beam_size < 1:
+            raise ValueError(f"beam_size must be at least 1, not {beam_size}")
+        if member is not None:
+            if not 0 <= member < len(self.members):
+                raise ValueError(f"{path} has {len(self.members)} member(s), 0 to "
+                                 f"{len(self.members) - 1}; there is no member {member}")
+            self.members = [self.members[member]]
+        self.beam_size = beam_size
+        if any(model.config.word_vector_size for model, _ in self.members):
+            WordVectors().vector("go")  # load MiniLM's embedding table now, not on first use
         self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
         self.path = path
         self.min_confidence = min_confidence
 
     def _decode(self, token_lists: Sequence[list[str]]) -> list[tuple[tuple[str, ...], float]]:
-        return decode_tokens(self.model, self.source_vocabulary, self.target_vocabulary,
-                             token_lists)
+        return decode_tokens(self.members, self.target_vocabulary, token_lists,
+                             beam_size=self.beam_size)
 
     def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
         try:
