@@ -186,8 +186,8 @@ def run_evaluation(
     examples = load_dataset()
     results = []
     needs_main = split in ("utterance", "new", "all")
-    options = {"beam_size": beam_size, "member": member}
-    translator = EmbeddedTranslator(model_dir, **options) if needs_main else None
+    translator = (EmbeddedTranslator(model_dir, beam_size=beam_size, member=member)
+                  if needs_main else None)
     if split in ("utterance", "all"):
         assert translator is not None
         utterances = utterance_split(examples, seed)
@@ -209,7 +209,7 @@ def run_evaluation(
     if split in ("formula", "all"):
         holdout = formula_split(examples)
         formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME,
-                                           **options)
+                                           beam_size=beam_size, member=member)
         results.append(evaluate("formula holdout test (embedded)",
                                 formula_model.translate_batch, holdout.test))
         if retrieval:

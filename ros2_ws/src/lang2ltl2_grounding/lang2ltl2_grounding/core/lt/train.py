@@ -249,7 +249,9 @@ def save_checkpoint(path: Path, members: Sequence[Member], metadata: dict[str, o
     write_checksum(path)
 
 
-def load_members(checkpoint: dict[str, Any]) -> tuple[list[tuple[Seq2Seq, Vocabulary]], Vocabulary]:
+def load_members(
+    checkpoint: dict[str, Any],
+) -> tuple[list[tuple[Seq2Seq, Vocabulary]], Vocabulary]:
     """Return the (model, source vocabulary) pairs and the target vocabulary of a checkpoint.
 
     Reads format 2 (an ensemble) and format 1 (one model, before ensembles).
