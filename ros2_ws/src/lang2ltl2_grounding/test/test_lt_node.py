@@ -48,3 +48,15 @@ def test_lt_node_serves_translate(
         thread.join(timeout=5)
         client_node.destroy_node()
         node.destroy_node()
+
+
+def test_lt_node_beam_size_parameter(context: rclpy.context.Context) -> None:
+    from rclpy.parameter import Parameter
+
+    node = LtNode(context=context,
+                  parameter_overrides=[Parameter("beam_size", Parameter.Type.INTEGER, 3)])
+    try:
+        assert node.translator.beam_size == 3
+        assert are_equivalent(node.translator.translate("visit a").lifted_ltl, "F a")
+    finally:
+        node.destroy_node()

@@ -5,7 +5,7 @@ Service ``/lt/translate`` (lang2ltl2_msgs/srv/TranslateLifted): ``lifted_command
 
 Parameters: ``backend`` ("embedded": the shipped seq2seq model, offline; "remote": an
 OpenAI-compatible chat API with retrieval-augmented prompting), ``model_dir`` (embedded; empty:
-the shipped weights), ``min_confidence`` (embedded), ``base_url``, ``model``, ``api_key_env``,
+the shipped weights), ``min_confidence`` and ``beam_size`` (embedded), ``base_url``, ``model``, ``api_key_env``,
 ``timeout_s``, ``max_retries`` (remote). A bad command is answered with ``success: false`` and a
 sentence saying what to change; the node never dies on a request.
 """
@@ -22,7 +22,11 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from lang2ltl2_grounding.core.errors import GroundingError
-from lang2ltl2_grounding.core.lt.translator import DEFAULT_MIN_CONFIDENCE, make_translator
+from lang2ltl2_grounding.core.lt.translator import (
+    DEFAULT_BEAM_SIZE,
+    DEFAULT_MIN_CONFIDENCE,
+    make_translator,
+)
 
 __all__ = ["LtConfig", "LtNode", "main"]
 
@@ -34,6 +38,7 @@ class LtConfig:
     backend: str
     model_dir: str
     min_confidence: float
+    beam_size: int
     base_url: str
     model: str
     api_key_env: str
@@ -56,7 +61,8 @@ class LtNode(Node):
                 "max_retries": self.config.max_retries,
             }
         else:
-            options = {"min_confidence": self.config.min_confidence}
+            options = {"min_confidence": self.config.min_confidence,
+                       "beam_size": self.config.beam_size}
             if self.config.model_dir:
                 options["model_dir"] = self.config.model_dir
         self.translator = make_translator(self.config.backend, **options)
@@ -74,6 +80,8 @@ class LtNode(Node):
             min_confidence=float(declare(
                 "min_confidence", DEFAULT_MIN_CONFIDENCE,
                 "embedded: refuse translations below this mean token probability")),
+            beam_size=int(declare("beam_size", DEFAULT_BEAM_SIZE,
+                                  "embedded: beams of the constrained search (1: greedy)")),
             base_url=declare("base_url", "",
                              "remote: OpenAI-compatible API root, e.g. http://127.0.0.1:8000/v1"),
             model=declare("model", "", "remote: chat model name"),
