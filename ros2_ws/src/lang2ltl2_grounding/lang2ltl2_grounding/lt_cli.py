@@ -58,8 +58,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                description="Train or evaluate the embedded LT model.")
     lt_commands = lt.add_subparsers(dest="lt_command", metavar="ACTION", required=True)
     train = lt_commands.add_parser(
-        "train", help="train the LT model (reproduces the shipped weights)",
-        description="Train the LT model on the utterance split (seed 0) train part.")
+        "train", help="train the LT ensemble (reproduces the shipped weights)",
+        description="Train the LT ensemble (its members side by side, one process each) on "
+                    "the utterance split (seed 0) train part.")
     train.add_argument("--out", type=Path, default=None,
                        help="output folder (default: the shipped model folder)")
     train.add_argument("--epochs", type=int, default=None, help="epochs (default 40)")
