@@ -3,11 +3,11 @@
 Service ``/lt/translate`` (lang2ltl2_msgs/srv/TranslateLifted): ``lifted_command`` ->
 ``success``, ``error``, ``lifted_ltl`` (Spot infix over a b c d h), ``confidence``.
 
-Parameters: ``backend`` ("embedded": the shipped seq2seq model, offline; "remote": an
+Parameters: ``backend`` ("embedded": the shipped seq2seq ensemble, offline; "remote": an
 OpenAI-compatible chat API with retrieval-augmented prompting), ``model_dir`` (embedded; empty:
-the shipped weights), ``min_confidence`` and ``beam_size`` (embedded), ``base_url``, ``model``, ``api_key_env``,
-``timeout_s``, ``max_retries`` (remote). A bad command is answered with ``success: false`` and a
-sentence saying what to change; the node never dies on a request.
+the shipped weights), ``min_confidence`` and ``beam_size`` (embedded), ``base_url``,
+``model``, ``api_key_env``, ``timeout_s``, ``max_retries`` (remote). A bad command is answered
+with ``success: false`` and a sentence saying what to change; the node never dies on a request.
 """
 
 from __future__ import annotations
