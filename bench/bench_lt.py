@@ -40,7 +40,7 @@ def main() -> None:
     try:
         options = {} if args.beam_size is None else {"beam_size": args.beam_size}
         translator = EmbeddedTranslator(args.model_dir, **options)
-    except ModelFileError as error:
+    except (ModelFileError, ValueError) as error:  # missing weights, --beam-size 0
         raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
     utterances = [example.utterance for example in load_dataset()]

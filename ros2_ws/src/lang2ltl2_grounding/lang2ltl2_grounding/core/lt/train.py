@@ -188,16 +188,17 @@ def decode_tokens(
             ]
             words = [[mapping.get(w, w) for w in tokens] or [UNK]
                      for tokens, mapping in zip(chunk, mappings, strict=True)]
-            steps = []
-            for model, source_vocabulary in members:
-                source = _pad([source_vocabulary.encode(w) for w in words])
-                vectors = _source_vectors(model, words)
-                if beam_size > 1:  # every command once per beam
-                    source = source.repeat_interleave(beam_size, dim=0)
-                    if vectors is not None:
-                        vectors = vectors.repeat_interleave(beam_size, dim=0)
-                steps.append(StepDecoder(model, source, deltas, vectors))
+            # The word vectors do not depend on the member: look them up once per chunk.
+            vectors = next((_source_vectors(model, words) for model, _ in members
+                            if model.config.word_vector_size), None)
+            steps = [
+                StepDecoder(model, _pad([vocabulary.encode(w) for w in words]), deltas,
+                            vectors if model.config.word_vector_size else None)
+                for model, vocabulary in members
+            ]
             step = steps[0] if len(steps) == 1 else EnsembleStep(steps)
+            if beam_size > 1:  # encoded once; the decoder state is repeated for every beam
+                step.select(torch.arange(len(chunk)).repeat_interleave(beam_size))
             decoded = beam_decode(step, target.tokens, target.index[BOS], allowed, beam_size)
             for mapping, row in zip(mappings, decoded, strict=True):
                 inverse = {canonical: symbol for symbol, canonical in mapping.items()}
