@@ -2,9 +2,11 @@
 """Benchmark of the embedded lifted translator (not a test): latency and batch throughput.
 
 Batch size 1: each of the first N commands of the Lang2LTL dataset (default 200) is translated
-alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls; p50/p90/max in
-milliseconds. Batch: 1,000 dataset commands (cycled) through one ``translate_batch`` call,
-wall time in seconds. torch keeps its default thread count unless --threads is given.
+alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls on other commands;
+p50/p90/max in milliseconds. Batch: 1,000 dataset commands (cycled) through one
+``translate_batch`` call, wall time in seconds. The contextual word vectors' run-time cache is
+emptied before every timed call, so MiniLM runs on every command as on a new one. torch keeps
+its default thread count unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
     python bench/bench_lt.py --model-dir /tmp/other_model --threads 1 --beam-size 1
@@ -33,6 +35,7 @@ def main() -> None:
     from lang2ltl2_grounding.core.errors import ModelFileError
     from lang2ltl2_grounding.core.lt.dataset import load_dataset
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
+    from lang2ltl2_grounding.core.lt.word_vectors import CONTEXTUAL, ContextualWordVectors
 
     if args.threads:
         torch.set_num_threads(args.threads)
@@ -44,22 +47,28 @@ def main() -> None:
         raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
     utterances = [example.utterance for example in load_dataset()]
-    for utterance in utterances[:20]:
+    for utterance in utterances[-20:]:
         translator.translate(utterance)
     timings = []
     for utterance in utterances[: args.commands]:
+        ContextualWordVectors.clear_cache()
         started = time.perf_counter()
         translator.translate(utterance)
         timings.append(1000 * (time.perf_counter() - started))
     timings.sort()
     batch = [utterances[i % len(utterances)] for i in range(args.batch)]
+    ContextualWordVectors.clear_cache()
     started = time.perf_counter()
     results = translator.translate_batch(batch)
     batch_s = time.perf_counter() - started
     parameters = sum(p.numel() for model, _ in translator.members for p in model.parameters())
+    contextual = any(model.config.word_vector_size and model.config.word_vector_kind == CONTEXTUAL
+                     for model, _ in translator.members)
+    frozen = (f" + {ContextualWordVectors().parameter_count():,} frozen in MiniLM"
+              if contextual else "")
     print(f"model {translator.path} ({len(translator.members)} member(s), {parameters:,} "
-          f"parameters, beam size {translator.beam_size}, loaded in {load_s:.2f} s), torch "
-          f"threads {torch.get_num_threads()}")
+          f"trained parameters{frozen}, beam size {translator.beam_size}, loaded in "
+          f"{load_s:.2f} s), torch threads {torch.get_num_threads()}")
     print(f"batch size 1, {len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
           f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
     print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")

@@ -63,7 +63,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                     "the utterance split (seed 0) train part.")
     train.add_argument("--out", type=Path, default=None,
                        help="output folder (default: the shipped model folder)")
-    train.add_argument("--epochs", type=int, default=None, help="epochs (default 40)")
+    train.add_argument("--epochs", type=int, default=None, help="epochs (default 20)")
     train.add_argument("--split", choices=("utterance", "formula", "both"), default="utterance",
                        help="utterance: the shipped model; formula: the formula-holdout model "
                             "used by 'lt eval --split formula'; both: one after the other")
@@ -73,6 +73,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--members", type=_positive, default=None,
                        help="models in the ensemble, trained in parallel processes (default "
                             "2, the shipped ones)")
+    train.add_argument("--word-vectors", choices=("contextual", "static", "none"), default=None,
+                       help="frozen MiniLM word vectors: contextual (the shipped models), "
+                            "static (input embeddings only) or none")
+    train.add_argument("--pools", type=_non_negative, default=None, metavar="N",
+                       help="distinct augmented copies of the training set cycled through the "
+                            "epochs (default 2; 0: a fresh one every epoch)")
     train.add_argument("--threads", type=_positive, default=1,
                        help="torch threads per member (1 makes the run reproducible; default "
                             "1)")
@@ -115,14 +121,23 @@ def _make_translator(args: argparse.Namespace) -> Any:
     return make_translator("embedded", **options)
 
 
-def _positive(text: str) -> int:
+def _whole_number(text: str, least: int) -> int:
     try:
         value = int(text)
     except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number of at least 1, got {text!r}")
+        value = least - 1
+    if value < least:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of at least {least}, got {text!r}")
     return value
+
+
+def _positive(text: str) -> int:
+    return _whole_number(text, 1)
+
+
+def _non_negative(text: str) -> int:
+    return _whole_number(text, 0)
 
 
 def _answer(command: str, result: Any) -> dict[str, Any]:
@@ -189,6 +204,10 @@ def _run_train(args: argparse.Namespace) -> int:
             options = replace(options, epochs=args.epochs)
         if args.members is not None:
             options = replace(options, members=args.members)
+        if args.word_vectors is not None:
+            options = replace(options, word_vectors=args.word_vectors)
+        if args.pools is not None:
+            options = replace(options, augmentation_pools=args.pools)
         name = CHECKPOINT_NAME if split == "utterance" else FORMULA_CHECKPOINT_NAME
         try:
             train(args.out, options, progress=not args.no_progress, checkpoint_name=name)

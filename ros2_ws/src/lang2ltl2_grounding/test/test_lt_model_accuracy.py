@@ -1,11 +1,12 @@
 """The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI.
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
-shipped two-model ensemble measures 108/117 = 92.3% on the utterance split's seed-0 test part,
-74/76 = 97.4% on the hand-written new phrasings and 140/150 = 93.3% on the independently
-written ones (models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT
-reached, nor 95% on the independent phrasings, so the floors sit just under the measured
-values.
+shipped two-model ensemble (contextual MiniLM word vectors) measures 110/117 = 94.0% on the
+utterance split's seed-0 test part, 73/76 = 96.1% on the hand-written new phrasings and
+142/150 = 94.7% on the independently written ones (models/lt/MODEL_CARD.md); the issue's 99.5%
+on the utterance split is NOT reached, nor 95% on the independent phrasings. The floors sit
+one command under the measured values: MiniLM's float arithmetic differs slightly between
+CPUs, which may turn one near-tie answer on another machine.
 """
 
 from __future__ import annotations
@@ -29,10 +30,10 @@ from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep (measured: 0.923, 0.974, 0.933; targets 0.995 and 0.95).
-UTTERANCE_TEST_FLOOR = 0.92
-NEW_PHRASINGS_FLOOR = 0.97
-INDEPENDENT_PHRASINGS_FLOOR = 0.93
+#: Floors the shipped model must keep (measured: 0.940, 0.961, 0.947; targets 0.995 and 0.95).
+UTTERANCE_TEST_FLOOR = 0.93
+NEW_PHRASINGS_FLOOR = 0.94
+INDEPENDENT_PHRASINGS_FLOOR = 0.94
 
 
 @pytest.fixture(scope="module")

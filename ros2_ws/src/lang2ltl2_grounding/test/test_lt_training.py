@@ -32,6 +32,7 @@ def test_members_train_in_parallel_into_one_checkpoint(tiny_checkpoint: Path) ->
     assert checkpoint["format"] == 2
     assert [m["metadata"]["seed"] for m in checkpoint["members"]] == [1234, 1235]
     assert checkpoint["metadata"]["split"] == "utterance-seed0"
+    assert {m["config"]["word_vector_kind"] for m in checkpoint["members"]} == {"contextual"}
     first, second = (m["state_dict"] for m in checkpoint["members"])
     assert not torch.equal(first["output.weight"], second["output.weight"])  # other seeds
     translator = EmbeddedTranslator(tiny_checkpoint.parent, min_confidence=0.0)
@@ -48,6 +49,10 @@ def test_a_member_alone_and_bad_members(tiny_checkpoint: Path) -> None:
         EmbeddedTranslator(tiny_checkpoint.parent, beam_size=0)
     with pytest.raises(ValueError, match="at least one member"):
         train(tiny_checkpoint.parent, replace(TINY, members=0), progress=False)
+    with pytest.raises(ValueError, match="unknown word_vectors"):
+        train(tiny_checkpoint.parent, replace(TINY, word_vectors="glove"), progress=False)
+    with pytest.raises(ValueError, match="augmentation_pools"):
+        train(tiny_checkpoint.parent, replace(TINY, augmentation_pools=-1), progress=False)
 
 
 def test_format_1_single_model_checkpoints_still_load(tiny_checkpoint: Path) -> None:
@@ -58,6 +63,13 @@ def test_format_1_single_model_checkpoints_still_load(tiny_checkpoint: Path) -> 
            "metadata": {"split": "utterance-seed0"}}
     members, target = load_members(old)
     assert len(members) == 1 and target.tokens == checkpoint["target_tokens"]
+    # configs from before contextual vectors existed have no kind: static vectors
+    del old["config"]["word_vector_kind"]
+    members, _ = load_members(old)
+    assert members[0][0].config.word_vector_kind == "static"
+    old["config"]["word_vector_kind"] = "glove"
+    with pytest.raises(ValueError, match="unknown word vector kind"):
+        load_members(old)
     with pytest.raises(ValueError, match="unknown checkpoint format"):
         load_members({"format": 7})
 

@@ -107,6 +107,9 @@ class ModelConfig:
     #: Size of the frozen word vectors added to the source embeddings (``word_vectors``);
     #: 0: none (checkpoints from before they existed).
     word_vector_size: int = 0
+    #: Which frozen vectors: ``word_vectors.STATIC`` (MiniLM's input embeddings; checkpoints
+    #: from before contextual ones existed) or ``word_vectors.CONTEXTUAL``.
+    word_vector_kind: str = "static"
 
     def to_dict(self) -> dict[str, float | int]:
         """Return the config as a plain dict (for the checkpoint)."""

@@ -2,12 +2,13 @@
 
 Reproduces the shipped weights: an ensemble of ``TrainingOptions.members`` models that differ
 only in their seed, each trained in its own process on the train part of the utterance split
-with seed 0, fresh augmentation every epoch (seeded by the epoch number), Adam with a linear
-warm-up and cosine decay, word dropout, keeping its epoch of best validation accuracy (exact
-prefix match, ties to the later epoch). Everything is seeded and each member runs on one CPU
-thread by default, so two runs on the same torch build give the same weights. The members go
-into one checkpoint (``save_checkpoint``, format 2) and are decoded together
-(``decode_tokens``).
+with seed 0, on ``augmentation_pools`` augmented copies of it cycled through the epochs (each
+seeded by its number; MiniLM's contextual word vectors of every augmented command are computed
+once, before the first epoch), Adam with a linear warm-up and cosine decay, word dropout,
+keeping its epoch of best validation accuracy (exact prefix match, ties to the later epoch).
+Everything is seeded and each member runs on one CPU thread by default, so two runs on the same
+torch build give the same weights. The members go into one checkpoint (``save_checkpoint``,
+format 2) and are decoded together (``decode_tokens``).
 """
 
 from __future__ import annotations
@@ -50,7 +51,13 @@ from lang2ltl2_grounding.core.lt.model import (
     target_vocabulary,
 )
 from lang2ltl2_grounding.core.lt.templates import generate_labelled
-from lang2ltl2_grounding.core.lt.word_vectors import WORD_VECTOR_SIZE, WordVectors
+from lang2ltl2_grounding.core.lt.word_vectors import (
+    CONTEXTUAL,
+    WORD_VECTOR_KINDS,
+    WORD_VECTOR_SIZE,
+    ContextualWordVectors,
+    source_vectors,
+)
 
 __all__ = [
     "CHECKPOINT_NAME",
@@ -81,7 +88,7 @@ def default_model_dir() -> Path:
 class TrainingOptions:
     """Hyper-parameters of ``train`` (the defaults made the shipped weights)."""
 
-    epochs: int = 40
+    epochs: int = 20
     batch_size: int = 64
     learning_rate: float = 3e-3
     warmup_steps: int = 200
@@ -100,7 +107,11 @@ class TrainingOptions:
     layers: int = 2
     dropout: float = 0.2
     split: str = "utterance"
-    word_vectors: bool = True
+    #: Frozen word vectors: ``word_vectors.CONTEXTUAL``, ``STATIC`` or "none".
+    word_vectors: str = CONTEXTUAL
+    #: Distinct augmented copies of the training set, cycled through the epochs (epoch e uses
+    #: copy e mod this); 0: a fresh copy every epoch.
+    augmentation_pools: int = 2
     #: Models in the ensemble (seeds seed, seed + 1, ...), decoded together.
     members: int = 2
 
@@ -141,8 +152,17 @@ def _source_vectors(model: Seq2Seq, word_lists: Sequence[Sequence[str]]) -> torc
     """Return the padded word vectors of renamed source words (None if the model has none)."""
     if not model.config.word_vector_size:
         return None
-    vectors = WordVectors()
-    return _pad_vectors([vectors.matrix(words) for words in word_lists])
+    return _pad_vectors(source_vectors(model.config.word_vector_kind, word_lists))
+
+
+def _vector_kind(model: Seq2Seq) -> str:
+    return model.config.word_vector_kind if model.config.word_vector_size else "none"
+
+
+def model_words(tokens: Sequence[str]) -> tuple[list[str], dict[str, str]]:
+    """Return the words the model reads (symbols renamed canonically) and the renaming."""
+    mapping = canonical_symbols(tokens)
+    return [mapping.get(t, t) for t in tokens] or [UNK], mapping
 
 
 def _batches(
@@ -181,19 +201,19 @@ def decode_tokens(
     with torch.inference_mode():
         for start in range(0, len(token_lists), batch_size):
             chunk = token_lists[start: start + batch_size]
-            mappings = [canonical_symbols(tokens) for tokens in chunk]
+            words, mappings = zip(*(model_words(tokens) for tokens in chunk), strict=True)
             allowed = [
                 frozenset(mapping.values()) or frozenset(lt_dataset.SYMBOLS)
                 for mapping in mappings
             ]
-            words = [[mapping.get(w, w) for w in tokens] or [UNK]
-                     for tokens, mapping in zip(chunk, mappings, strict=True)]
-            # The word vectors do not depend on the member: look them up once per chunk.
-            vectors = next((_source_vectors(model, words) for model, _ in members
-                            if model.config.word_vector_size), None)
+            # The word vectors do not depend on the member: computed once per chunk and kind.
+            vectors: dict[str, torch.Tensor | None] = {}
+            for model, _ in members:
+                if _vector_kind(model) not in vectors:
+                    vectors[_vector_kind(model)] = _source_vectors(model, words)
             steps = [
                 StepDecoder(model, _pad([vocabulary.encode(w) for w in words]), deltas,
-                            vectors if model.config.word_vector_size else None)
+                            vectors[_vector_kind(model)])
                 for model, vocabulary in members
             ]
             step = steps[0] if len(steps) == 1 else EnsembleStep(steps)
@@ -265,7 +285,10 @@ def load_members(
         raise ValueError(f"unknown checkpoint format {checkpoint.get('format')!r}")
     members = []
     for record in records:
-        model = Seq2Seq(ModelConfig(**record["config"]))
+        config = ModelConfig(**record["config"])
+        if config.word_vector_kind not in WORD_VECTOR_KINDS:
+            raise ValueError(f"unknown word vector kind {config.word_vector_kind!r}")
+        model = Seq2Seq(config)
         model.load_state_dict(record["state_dict"])
         model.eval()
         members.append((model, Vocabulary(record["source_tokens"])))
@@ -308,7 +331,8 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
         hidden_size=options.hidden_size,
         layers=options.layers,
         dropout=options.dropout,
-        word_vector_size=WORD_VECTOR_SIZE if options.word_vectors else 0,
+        word_vector_size=0 if options.word_vectors == "none" else WORD_VECTOR_SIZE,
+        word_vector_kind="static" if options.word_vectors == "none" else options.word_vectors,
     )
     model = Seq2Seq(config)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.learning_rate)
@@ -324,8 +348,9 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
                                       *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE))]
 
     def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
+        pool = epoch % options.augmentation_pools if options.augmentation_pools else epoch
         return augment(
-            split.train, seed=options.seed + epoch, permutations=options.permutations,
+            split.train, seed=options.seed + pool, permutations=options.permutations,
             paraphrases=options.paraphrases, compositions=options.compositions,
             balance_patterns=options.balance_patterns, templates=options.templates,
             exclude=held_out,
@@ -355,6 +380,14 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     started = time.monotonic()
     bar = tqdm(total=total_steps, desc=f"lt train {split.name} member {index}", unit="batch",
                disable=not progress, position=index)
+    if config.word_vector_size and config.word_vector_kind == CONTEXTUAL:
+        # MiniLM runs once per distinct command of the pools, before training (minutes).
+        bar.set_postfix_str("MiniLM vectors of the augmented commands")
+        pools = min(options.augmentation_pools or options.epochs, options.epochs)
+        texts = [text for pool in range(pools)
+                 for text, _ in (first_pairs if pool == 0 else epoch_pairs(pool))]
+        ContextualWordVectors().precompute(
+            [model_words(tokenize(text))[0] for text in (*texts, *validation_utterances)])
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):
         pairs = first_pairs if epoch == 0 else epoch_pairs(epoch)
@@ -365,9 +398,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
             targets = []
             word_lists = []
             for text, prefix in chunk:
-                tokens = tokenize(text)
-                mapping = canonical_symbols(tokens)
-                words = [mapping.get(t, t) for t in tokens] or [UNK]
+                words, mapping = model_words(tokenize(text))
                 # Word dropout: the learned embedding goes, the frozen word vector stays, so
                 # the model learns to read words it has no embedding for (unseen ones).
                 ids = [
@@ -438,6 +469,12 @@ def train(
     options = options or TrainingOptions()
     if options.members < 1:
         raise ValueError(f"an ensemble needs at least one member, not {options.members}")
+    if options.word_vectors not in ("none", *WORD_VECTOR_KINDS):
+        raise ValueError(f"unknown word_vectors {options.word_vectors!r}; use none, "
+                         f"{', '.join(WORD_VECTOR_KINDS)}")
+    if options.augmentation_pools < 0:
+        raise ValueError(f"augmentation_pools must be 0 or more, not "
+                         f"{options.augmentation_pools}")
     out_dir = Path(out_dir) if out_dir is not None else default_model_dir()
     split = _training_split(options)  # fails early (missing dataset) before any process starts
     started = time.monotonic()

@@ -25,7 +25,7 @@ from lang2ltl2_grounding.core.lt.train import (
     default_model_dir,
     load_members,
 )
-from lang2ltl2_grounding.core.lt.word_vectors import WordVectors
+from lang2ltl2_grounding.core.lt.word_vectors import source_vectors
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
@@ -139,8 +139,9 @@ class EmbeddedTranslator:
                                  f"{len(self.members) - 1}; there is no member {member}")
             self.members = [self.members[member]]
         self.beam_size = beam_size
-        if any(model.config.word_vector_size for model, _ in self.members):
-            WordVectors().vector("go")  # load MiniLM's embedding table now, not on first use
+        for kind in {model.config.word_vector_kind for model, _ in self.members
+                     if model.config.word_vector_size}:
+            source_vectors(kind, [["go"]])  # load MiniLM now, not on the first command
         self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
         self.path = path
         self.min_confidence = min_confidence
