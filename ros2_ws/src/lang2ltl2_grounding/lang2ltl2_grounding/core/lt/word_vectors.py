@@ -207,8 +207,7 @@ class ContextualWordVectors:
             if len(self._cache) + len(missing) > self.cache_limit:
                 self._cache.clear()
             self._cache.update(zip(missing, self._compute(missing), strict=True))
-        return [(self._kept.get(k) if k in self._kept else self._cache[k]).float()
-                for k in keys]
+        return [(self._kept[k] if k in self._kept else self._cache[k]).float() for k in keys]
 
 
 def source_vectors(kind: str, commands: Sequence[Sequence[str]]) -> list[torch.Tensor]:
