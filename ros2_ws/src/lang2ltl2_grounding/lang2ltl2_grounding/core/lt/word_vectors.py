@@ -202,12 +202,22 @@ class ContextualWordVectors:
     def matrices(self, commands: Sequence[Sequence[str]]) -> list[torch.Tensor]:
         """Return each command's (words, 384) vectors, MiniLM run once for the unknown ones."""
         keys = [tuple(c) for c in commands]
-        missing = sorted({k for k in keys if k not in self._kept and k not in self._cache})
+        # Read into a local dict first: another thread may clear the shared cache meanwhile.
+        found: dict[tuple[str, ...], torch.Tensor] = {}
+        for key in set(keys):
+            vectors = self._kept.get(key)
+            if vectors is None:
+                vectors = self._cache.get(key)
+            if vectors is not None:
+                found[key] = vectors
+        missing = sorted(set(keys) - found.keys())
         if missing:
-            if len(self._cache) + len(missing) > self.cache_limit:
+            computed = dict(zip(missing, self._compute(missing), strict=True))
+            found.update(computed)
+            if len(self._cache) + len(computed) > self.cache_limit:
                 self._cache.clear()
-            self._cache.update(zip(missing, self._compute(missing), strict=True))
-        return [(self._kept[k] if k in self._kept else self._cache[k]).float() for k in keys]
+            self._cache.update(computed)
+        return [found[key].float() for key in keys]
 
 
 def source_vectors(kind: str, commands: Sequence[Sequence[str]]) -> list[torch.Tensor]:
