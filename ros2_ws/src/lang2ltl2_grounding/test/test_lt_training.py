@@ -79,3 +79,18 @@ def test_members_must_share_the_target_vocabulary(tmp_path: Path) -> None:
     other = replace(one, target_tokens=["<pad>", "b"])
     with pytest.raises(ValueError, match="one target vocabulary"):
         save_checkpoint(tmp_path / "m.pt", [one, other], {})
+
+
+@pytest.mark.parametrize(("flags", "message"), [
+    (["--pools", "-1"], "at least 0"),
+    (["--members", "0"], "at least 1"),
+    (["--word-vectors", "glove"], "invalid choice"),
+])
+def test_bad_training_flags_are_refused_before_training(
+        flags: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from lang2ltl2_grounding import lt_cli
+
+    with pytest.raises(SystemExit) as exit_info:
+        lt_cli.main(["lt", "train", *flags])
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err

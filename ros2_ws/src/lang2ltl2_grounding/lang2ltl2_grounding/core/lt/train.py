@@ -53,6 +53,7 @@ from lang2ltl2_grounding.core.lt.model import (
 from lang2ltl2_grounding.core.lt.templates import generate_labelled
 from lang2ltl2_grounding.core.lt.word_vectors import (
     CONTEXTUAL,
+    STATIC,
     WORD_VECTOR_KINDS,
     WORD_VECTOR_SIZE,
     ContextualWordVectors,
@@ -159,7 +160,7 @@ def _vector_kind(model: Seq2Seq) -> str:
     return model.config.word_vector_kind if model.config.word_vector_size else "none"
 
 
-def model_words(tokens: Sequence[str]) -> tuple[list[str], dict[str, str]]:
+def _model_words(tokens: Sequence[str]) -> tuple[list[str], dict[str, str]]:
     """Return the words the model reads (symbols renamed canonically) and the renaming."""
     mapping = canonical_symbols(tokens)
     return [mapping.get(t, t) for t in tokens] or [UNK], mapping
@@ -201,7 +202,7 @@ def decode_tokens(
     with torch.inference_mode():
         for start in range(0, len(token_lists), batch_size):
             chunk = token_lists[start: start + batch_size]
-            words, mappings = zip(*(model_words(tokens) for tokens in chunk), strict=True)
+            words, mappings = zip(*(_model_words(tokens) for tokens in chunk), strict=True)
             allowed = [
                 frozenset(mapping.values()) or frozenset(lt_dataset.SYMBOLS)
                 for mapping in mappings
@@ -332,7 +333,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
         layers=options.layers,
         dropout=options.dropout,
         word_vector_size=0 if options.word_vectors == "none" else WORD_VECTOR_SIZE,
-        word_vector_kind="static" if options.word_vectors == "none" else options.word_vectors,
+        word_vector_kind=STATIC if options.word_vectors == "none" else options.word_vectors,
     )
     model = Seq2Seq(config)
     optimizer = torch.optim.Adam(model.parameters(), lr=options.learning_rate)
@@ -387,7 +388,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
         texts = [text for pool in range(pools)
                  for text, _ in (first_pairs if pool == 0 else epoch_pairs(pool))]
         ContextualWordVectors().precompute(
-            [model_words(tokenize(text))[0] for text in (*texts, *validation_utterances)])
+            [_model_words(tokenize(text))[0] for text in (*texts, *validation_utterances)])
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):
         pairs = first_pairs if epoch == 0 else epoch_pairs(epoch)
@@ -398,7 +399,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
             targets = []
             word_lists = []
             for text, prefix in chunk:
-                words, mapping = model_words(tokenize(text))
+                words, mapping = _model_words(tokenize(text))
                 # Word dropout: the learned embedding goes, the frozen word vector stays, so
                 # the model learns to read words it has no embedding for (unseen ones).
                 ids = [
