@@ -69,12 +69,15 @@ def test_precomputed_and_run_time_vectors_agree() -> None:
 
 
 def test_a_full_run_time_cache_starts_over() -> None:
+    ContextualWordVectors.clear_cache()  # the cache is shared with the other tests' instances
     small = ContextualWordVectors(cache_limit=2)
     commands = [["go", "to", "a"], ["avoid", "b"], ["visit", "c", "twice"]]
     first = small.matrices(commands)  # three new commands, over the limit: all still returned
     assert [m.shape[0] for m in first] == [3, 2, 3]
-    again = small.matrices(commands[:1])
-    assert torch.equal(again[0], first[0])
+    assert torch.equal(small.matrices(commands[:1])[0], first[0])  # kept until the next clear
+    small.matrices([["patrol", "a", "and", "b"]])  # over the limit again: starts over
+    recomputed = small.matrices(commands[:1])[0]  # alone now, not in a batch of three
+    assert torch.allclose(recomputed, first[0], atol=2e-3)
 
 
 def test_missing_model_files_for_contextual_vectors(tmp_path: Path) -> None:
