@@ -186,10 +186,10 @@ class ContextualWordVectors:
                     words = torch.tensor([-1 if w is None else w
                                           for w in encoded.word_ids(position)])
                     real = words >= 0
+                    # words cut off by truncation (over 512 pieces) keep a zero vector
                     sums = torch.zeros(len(commands[row]), WORD_VECTOR_SIZE)
                     sums.index_add_(0, words[real], hidden[position][real])
-                    # words cut off by truncation (over 512 pieces) keep a zero vector
-                    # stored in half precision (half the memory), at training and run time alike
+                    # half precision (half the memory), at training and run time alike
                     out[row] = torch.nn.functional.normalize(sums, dim=1).half()
         return out
 
