@@ -348,9 +348,13 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings(),
                                       *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE))]
 
+    pool_pairs: dict[int, list[tuple[str, tuple[str, ...]]]] = {}  # the pools, made once
+
     def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
         pool = epoch % options.augmentation_pools if options.augmentation_pools else epoch
-        return augment(
+        if pool in pool_pairs:
+            return pool_pairs[pool]
+        pairs = augment(
             split.train, seed=options.seed + pool, permutations=options.permutations,
             paraphrases=options.paraphrases, compositions=options.compositions,
             balance_patterns=options.balance_patterns, templates=options.templates,
@@ -358,6 +362,9 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
             # the formula-holdout split's test formulas must not come in through the generator
             exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
         )
+        if options.augmentation_pools:  # a fresh copy every epoch (0) is not kept
+            pool_pairs[pool] = pairs
+        return pairs
 
     first_pairs = epoch_pairs(0)
     steps_per_epoch = math.ceil(len(first_pairs) / options.batch_size)
@@ -385,13 +392,12 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
         # MiniLM runs once per distinct command of the pools, before training (minutes).
         bar.set_postfix_str("MiniLM vectors of the augmented commands")
         pools = min(options.augmentation_pools or options.epochs, options.epochs)
-        texts = [text for pool in range(pools)
-                 for text, _ in (first_pairs if pool == 0 else epoch_pairs(pool))]
+        texts = [text for pool in range(pools) for text, _ in epoch_pairs(pool)]
         ContextualWordVectors().precompute(
             [_model_words(tokenize(text))[0] for text in (*texts, *validation_utterances)])
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):
-        pairs = first_pairs if epoch == 0 else epoch_pairs(epoch)
+        pairs = epoch_pairs(epoch)
         model.train()
         epoch_loss = 0.0
         for chunk in _batches(pairs, options.batch_size, rng):
