@@ -169,7 +169,8 @@ def _model_words(tokens: Sequence[str]) -> tuple[list[str], dict[str, str]]:
 def _batches(
     pairs: list[tuple[str, tuple[str, ...]]], batch_size: int, rng: random.Random
 ) -> list[list[tuple[str, tuple[str, ...]]]]:
-    """Shuffle, bucket by target length (less padding), and shuffle the batch order."""
+    """Shuffle (a copy), bucket by target length (less padding), and shuffle the batch order."""
+    pairs = list(pairs)  # the pools are kept for later epochs: each starts from the same order
     rng.shuffle(pairs)
     window = batch_size * 20
     batches: list[list[tuple[str, tuple[str, ...]]]] = []
