@@ -8,7 +8,7 @@ from collections import Counter
 
 import pytest
 from apmdp_planner.core.ltl import parse, prefix_to_infix
-from lang2ltl2_grounding.core.lt.dataset import tokenize
+from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.patterns import (
     COUNTED_PATTERNS,
     PATTERNS,
@@ -112,3 +112,15 @@ def test_formulas_parse_in_spot(labelled) -> None:  # noqa: ANN001
         infix = prefix_to_infix(list(item.prefix))
         assert parse(infix) is not None
     assert len(seen) >= 45  # 48 (pattern, size) pairs; F a is both visit and at-least-once
+
+
+def test_chains_are_also_told_from_their_end() -> None:
+    """Precedence clauses come in any order ("d only after c, c only after b, ..."), so a fair
+    share of ordered visits name the chain's last symbol first (8.5% before clauses were
+    shuffled, 18.5% after, on this seed)."""
+    items = [item for item in generate_labelled(random.Random(4), 6000)
+             if item.pattern in ("ordered_visit", "strictly_ordered_visit")
+             and len(item.symbols) >= 3]
+    from_the_end = [item for item in items
+                    if symbols_in_order(tokenize(item.utterance))[0] == item.symbols[-1]]
+    assert len(from_the_end) > 0.14 * len(items), (len(from_the_end), len(items))

@@ -367,6 +367,22 @@ def _pairs(symbols: Sequence[str]) -> list[tuple[str, str]]:
     return [(symbols[i], symbols[i + 1]) for i in range(len(symbols) - 1)]
 
 
+def _pairs_any_order(rng: random.Random, symbols: Sequence[str]) -> list[tuple[str, str]]:
+    """(earlier, later) consecutive pairs, in chain order, reversed or shuffled.
+
+    Clauses that each state one precedence mean the same in any order ("z only after y, and y
+    only after x" is the chain x, y, z), so the generator says them in any order; a model
+    trained only on chain-ordered clauses reads the chain off the order of mention.
+    """
+    pairs = _pairs(symbols)
+    roll = rng.random()
+    if roll < 0.3:
+        pairs.reverse()
+    elif roll < 0.45:
+        rng.shuffle(pairs)
+    return pairs
+
+
 def _join_clauses(rng: random.Random, clauses: Sequence[str], conj: str = "and") -> str:
     if len(clauses) == 1:
         return clauses[0]
@@ -375,7 +391,7 @@ def _join_clauses(rng: random.Random, clauses: Sequence[str], conj: str = "and")
 
 def _chain_not(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "do not visit y before x, z before y, or w before z"."""
-    pairs = _pairs(symbols)
+    pairs = _pairs_any_order(rng, symbols)
     head = f"{rng.choice(_DONT_INNER)} {rng.choice(_VERBS)[0]} {pairs[0][1]} before {pairs[0][0]}"
     rest = [f"{later} before {earlier}" for earlier, later in pairs[1:]]
     return _join_clauses(rng, [head, *rest], rng.choice(("or", "nor", "and")))
@@ -384,7 +400,7 @@ def _chain_not(rng: random.Random, symbols: Sequence[str]) -> str:
 def _chain_until(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "do not go to y until you have visited x, and do not go to z until ..."."""
     clauses = []
-    for earlier, later in _pairs(symbols):
+    for earlier, later in _pairs_any_order(rng, symbols):
         clauses.append(f"{rng.choice(_DONT_INNER)} {rng.choice(_VERBS)[0]} {later} until you have "
                        f"{rng.choice(_PERFECT)} {earlier}")
     return _join_clauses(rng, clauses)
@@ -393,7 +409,7 @@ def _chain_until(rng: random.Random, symbols: Sequence[str]) -> str:
 def _chain_avoid(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "avoid y until you have visited x, and stay away from z until you reach y"."""
     clauses = []
-    for earlier, later in _pairs(symbols):
+    for earlier, later in _pairs_any_order(rng, symbols):
         avoid = rng.choice(_AVOID)[0]
         if rng.random() < 0.5:
             clauses.append(f"{avoid} {later} until you have {rng.choice(_PERFECT)} {earlier}")
@@ -404,7 +420,7 @@ def _chain_avoid(rng: random.Random, symbols: Sequence[str]) -> str:
 
 def _chain_only(rng: random.Random, symbols: Sequence[str], gerund: bool = False) -> str:
     """Give "go to y only after x, and z only after y" (or "going to y only after x, ...")."""
-    pairs = _pairs(symbols)
+    pairs = _pairs_any_order(rng, symbols)
     verb = rng.choice(_VERBS)
     head = f"{verb[1] if gerund else verb[0]} {pairs[0][1]} only after {pairs[0][0]}"
     rest = [f"{later} only after {earlier}" for earlier, later in pairs[1:]]
@@ -413,7 +429,7 @@ def _chain_only(rng: random.Random, symbols: Sequence[str], gerund: bool = False
 
 def _chain_prior(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "x must be visited before y, and y before z"."""
-    pairs = _pairs(symbols)
+    pairs = _pairs_any_order(rng, symbols)
     word = rng.choice(("before", "before", "prior to", "ahead of"))
     head = f"{pairs[0][0]} must be {rng.choice(_PASSIVE)} {word} {pairs[0][1]}"
     if rng.random() < 0.3:
@@ -424,7 +440,7 @@ def _chain_prior(rng: random.Random, symbols: Sequence[str]) -> str:
 
 def _chain_passive(rng: random.Random, symbols: Sequence[str], modal: str) -> str:
     """Give "y must not be visited before x, and z not before y"."""
-    pairs = _pairs(symbols)
+    pairs = _pairs_any_order(rng, symbols)
     head = f"{pairs[0][1]} {modal} not be {rng.choice(_PASSIVE)} before {pairs[0][0]}"
     if modal == "is":
         head = f"{pairs[0][1]} is not {rng.choice(_PASSIVE)} before {pairs[0][0]}"
@@ -435,14 +451,14 @@ def _chain_passive(rng: random.Random, symbols: Sequence[str], modal: str) -> st
 def _chain_with(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "no visit to y before x, and no visit to z before y"."""
     clauses = [f"no {rng.choice(('visit to', 'trip to', 'stop at'))} {later} before {earlier}"
-               for earlier, later in _pairs(symbols)]
+               for earlier, later in _pairs_any_order(rng, symbols)]
     return _join_clauses(rng, clauses)
 
 
 def _chain_terse(rng: random.Random, symbols: Sequence[str]) -> str:
     """Give "y not before x, z not before y"."""
     return _join_clauses(rng, [f"{later} not before {earlier}"
-                               for earlier, later in _pairs(symbols)])
+                               for earlier, later in _pairs_any_order(rng, symbols)])
 
 
 def _before_chain(rng: random.Random, symbols: Sequence[str]) -> str:
@@ -689,6 +705,12 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{do}{seqcl}, {once}",
         "{do}{v} {olist} {inorder}, with exactly one visit to each",
         "{do}{v} {olist}, {inorder}, without ever returning to an earlier one",
+        "{chainuntil}, {once}",
+        "{chainonly}, and {v} each of them only once",
+        "{chainprior}, and none of them may be {pp} twice",
+        "{do}{v} {olist}, {chainterse}, {once}",
+        "{do}{revchain}, {once}",
+        "{beforechain}, and never go back to any place once you have left it",
     ),
     "patrolling": (
         "{do}{v} {alist} {forever}",
