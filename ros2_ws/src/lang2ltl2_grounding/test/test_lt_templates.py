@@ -93,7 +93,7 @@ def test_surface_form(labelled) -> None:  # noqa: ANN001
         text = item.utterance
         assert text == text.strip() and text == text.lower() and "  " not in text
         assert not text.endswith(",") and "{" not in text and "}" not in text
-        assert re.fullmatch(r"[a-z0-9 ,';:-]+", text), text  # tokenize drops ; : -
+        assert re.fullmatch(r"[a-z0-9 ,']+", text), text
 
 
 def test_frames_have_no_symbol_words() -> None:

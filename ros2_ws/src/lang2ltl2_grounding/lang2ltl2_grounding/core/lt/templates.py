@@ -36,10 +36,8 @@ from lang2ltl2_grounding.core.lt.patterns import (
     TWO_SYMBOL_PATTERNS,
     pattern_prefix,
 )
-from lang2ltl2_grounding.core.lt.second_author_frames import SECOND_AUTHOR_FRAMES
 
 __all__ = [
-    "FIRST_AUTHOR_FRAMES",
     "FRAMES",
     "SIZES",
     "Labelled",
@@ -564,7 +562,7 @@ _SLOTS: dict[str, _Slot] = {
 # Frames
 # --------------------------------------------------------------------------------------------
 
-FIRST_AUTHOR_FRAMES: dict[str, tuple[str, ...]] = {
+FRAMES: dict[str, tuple[str, ...]] = {
     "visit": (
         "{do}{v} {alist}",
         "{do}{v} {alist}",
@@ -1081,13 +1079,6 @@ FIRST_AUTHOR_FRAMES: dict[str, tuple[str, ...]] = {
         "{x} has to hold until {y} holds",
         "{do}keep being at {x} until you get to {y}",
     ),
-}
-
-#: Every frame per pattern: the first author's (above) and the second author's
-#: (``second_author_frames``), each written without looking at the evaluation data.
-FRAMES: dict[str, tuple[str, ...]] = {
-    pattern: frames + SECOND_AUTHOR_FRAMES[pattern]
-    for pattern, frames in FIRST_AUTHOR_FRAMES.items()
 }
 
 _TAG = re.compile(r"^\[(n|k)(>=|==)(\d)\]")
