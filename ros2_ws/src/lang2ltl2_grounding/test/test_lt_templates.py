@@ -116,8 +116,9 @@ def test_formulas_parse_in_spot(labelled) -> None:  # noqa: ANN001
 
 def test_chains_are_also_told_from_their_end() -> None:
     """Precedence clauses come in any order ("d only after c, c only after b, ..."), so a fair
-    share of ordered visits name the chain's last symbol first (8.5% before clauses were
-    shuffled, 18.5% after, on this seed)."""
+    share of ordered visits name the chain's last symbol first (18.5% on this seed, printed by
+    ``python -m lang2ltl2_grounding.core.lt.templates``; the generator whose clauses kept chain
+    order does not reach 14%)."""
     items = [item for item in generate_labelled(random.Random(4), 6000)
              if item.pattern in ("ordered_visit", "strictly_ordered_visit")
              and len(item.symbols) >= 3]

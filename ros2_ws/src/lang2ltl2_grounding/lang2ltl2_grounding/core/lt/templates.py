@@ -1142,8 +1142,17 @@ def generate(rng: random.Random, count: int) -> list[tuple[str, tuple[str, ...]]
 
 
 if __name__ == "__main__":  # python -m lang2ltl2_grounding.core.lt.templates: the figures
+    from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
+
     counts = frame_counts()
     print(f"{sum(counts.values())} frames: " + ", ".join(f"{p} {n}" for p, n in counts.items()))
     for total in (3_000, 20_000):
         distinct = {item.utterance for item in generate_labelled(random.Random(0), total)}
         print(f"{len(distinct)} distinct commands in {total} (seed 0)")
+    chains = [item for item in generate_labelled(random.Random(4), 6_000)
+              if item.pattern in ("ordered_visit", "strictly_ordered_visit")
+              and len(item.symbols) >= 3]
+    from_the_end = sum(symbols_in_order(tokenize(item.utterance))[0] == item.symbols[-1]
+                       for item in chains)
+    print(f"{from_the_end / len(chains):.1%} of the {len(chains)} ordered visits over 3+ symbols "
+          "name the chain's last symbol first (6,000 commands, seed 4)")
