@@ -349,26 +349,24 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings(),
                                       *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE))]
 
-    pool_pairs: dict[int, list[tuple[str, tuple[str, ...]]]] = {}  # the pools, made once
+    # Each augmented copy is made once (the precompute below and the epochs both read it).
+    pool_pairs: dict[int, list[tuple[str, tuple[str, ...]]]] = {}
 
     def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
         pool = epoch % options.augmentation_pools if options.augmentation_pools else epoch
-        if pool in pool_pairs:
-            return pool_pairs[pool]
-        pairs = augment(
-            split.train, seed=options.seed + pool, permutations=options.permutations,
-            paraphrases=options.paraphrases, compositions=options.compositions,
-            balance_patterns=options.balance_patterns, templates=options.templates,
-            exclude=held_out,
-            # the formula-holdout split's test formulas must not come in through the generator
-            exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
-        )
-        if options.augmentation_pools:  # a fresh copy every epoch (0) is not kept
-            pool_pairs[pool] = pairs
-        return pairs
+        if pool not in pool_pairs:
+            pool_pairs[pool] = augment(
+                split.train, seed=options.seed + pool, permutations=options.permutations,
+                paraphrases=options.paraphrases, compositions=options.compositions,
+                balance_patterns=options.balance_patterns, templates=options.templates,
+                exclude=held_out,
+                # the formula-holdout split's test formulas must not come in by the generator
+                exclude_formulas=(lt_dataset.HELD_OUT_FORMULAS if options.split == "formula"
+                                  else ()),
+            )
+        return pool_pairs[pool]
 
-    first_pairs = epoch_pairs(0)
-    steps_per_epoch = math.ceil(len(first_pairs) / options.batch_size)
+    steps_per_epoch = math.ceil(len(epoch_pairs(0)) / options.batch_size)
     total_steps = steps_per_epoch * options.epochs
     scheduler = torch.optim.lr_scheduler.LambdaLR(
         optimizer,
