@@ -73,8 +73,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--members", type=_positive, default=None,
                        help="models in the ensemble, trained in parallel processes (default "
                             "2, the shipped ones)")
-    train.add_argument("--word-vectors", choices=("contextual", "static", "none"), default=None,
-                       help="frozen MiniLM word vectors: contextual (the shipped models), "
+    train.add_argument("--word-vectors", choices=("contextual", "layer_mix", "static", "none"),
+                       default=None,
+                       help="frozen MiniLM word vectors: contextual (last layer; the shipped "
+                            "models), layer_mix (every layer, mixed by learned weights), "
                             "static (input embeddings only) or none")
     train.add_argument("--pools", type=_non_negative, default=None, metavar="N",
                        help="distinct augmented copies of the training set cycled through the "

@@ -55,6 +55,17 @@ def test_a_member_alone_and_bad_members(tiny_checkpoint: Path) -> None:
         train(tiny_checkpoint.parent, replace(TINY, augmentation_pools=-1), progress=False)
 
 
+def test_a_layer_mix_model_trains_and_translates(tmp_path: Path) -> None:
+    path = train(tmp_path, replace(TINY, members=1, word_vectors="layer_mix"), progress=False,
+                 log=lambda _: None)
+    record = torch.load(path, weights_only=True)["members"][0]
+    assert record["config"]["word_vector_kind"] == "layer_mix"
+    weights = record["state_dict"]["layer_weights"]
+    assert weights.shape == (7,) and torch.any(weights != 0)  # the mix was trained
+    translator = EmbeddedTranslator(tmp_path, min_confidence=0.0)
+    assert "b" in translator.translate("go to a and then b").lifted_ltl
+
+
 def test_format_1_single_model_checkpoints_still_load(tiny_checkpoint: Path) -> None:
     checkpoint = torch.load(tiny_checkpoint, weights_only=True)
     record = checkpoint["members"][0]

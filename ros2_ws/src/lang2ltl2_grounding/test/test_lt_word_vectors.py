@@ -8,6 +8,7 @@ import pytest
 import torch
 from lang2ltl2_grounding.core.errors import ModelFileError
 from lang2ltl2_grounding.core.lt.word_vectors import (
+    MINILM_LAYERS,
     WORD_VECTOR_SIZE,
     ContextualWordVectors,
     WordVectors,
@@ -66,6 +67,18 @@ def test_precomputed_and_run_time_vectors_agree() -> None:
     assert source_vectors("static", [command])[0].shape == (5, WORD_VECTOR_SIZE)
     with pytest.raises(ValueError, match="unknown word vector kind"):
         source_vectors("bag-of-words", [command])
+
+
+def test_every_layer_vectors_end_with_the_last_layer() -> None:
+    command = ["do", "not", "go", "to", "b", "until", "a"]
+    layers = ContextualWordVectors(all_layers=True).matrices([command])[0]
+    assert layers.shape == (7, MINILM_LAYERS, WORD_VECTOR_SIZE)
+    assert torch.allclose(layers.norm(dim=-1), torch.ones(7, MINILM_LAYERS), atol=1e-2)
+    last = ContextualWordVectors().matrices([command])[0]
+    assert torch.allclose(layers[:, -1], last, atol=2e-3)  # the last layer is the one kind
+    # lower layers are another view of the word, not a copy of the last
+    assert _cosine(layers[1, 1], layers[1, -1]) < 0.95
+    assert source_vectors("layer_mix", [command])[0].shape == layers.shape
 
 
 def test_a_full_run_time_cache_starts_over() -> None:

@@ -22,6 +22,7 @@ from torch import nn
 
 from lang2ltl2_grounding.core.lt.dataset import SYMBOLS
 from lang2ltl2_grounding.core.lt.macros import MACRO_ARITY, TOKEN_ARITY
+from lang2ltl2_grounding.core.lt.word_vectors import LAYER_MIX, MINILM_LAYERS
 
 __all__ = [
     "BOS",
@@ -108,7 +109,8 @@ class ModelConfig:
     #: 0: none (checkpoints from before they existed).
     word_vector_size: int = 0
     #: Which frozen vectors: ``word_vectors.STATIC`` (MiniLM's input embeddings; checkpoints
-    #: from before contextual ones existed) or ``word_vectors.CONTEXTUAL``.
+    #: from before contextual ones existed), ``word_vectors.CONTEXTUAL`` (MiniLM's last layer)
+    #: or ``word_vectors.LAYER_MIX`` (all of MiniLM's layers, mixed by learned weights).
     word_vector_kind: str = "static"
 
     def to_dict(self) -> dict[str, float | int]:
@@ -131,6 +133,12 @@ class Seq2Seq(nn.Module):
             nn.Linear(config.word_vector_size, config.embedding_size, bias=False)
             if config.word_vector_size else None
         )
+        #: For ``LAYER_MIX`` vectors: softmax weights over MiniLM's layers and a scale.
+        self.layer_weights = (
+            nn.Parameter(torch.zeros(MINILM_LAYERS))
+            if config.word_vector_size and config.word_vector_kind == LAYER_MIX else None
+        )
+        self.layer_scale = nn.Parameter(torch.ones(1)) if self.layer_weights is not None else None
         self.encoder = nn.GRU(
             config.embedding_size, half, num_layers=config.layers, batch_first=True,
             bidirectional=True, dropout=config.dropout,
@@ -156,6 +164,8 @@ class Seq2Seq(nn.Module):
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Encode padded source ids (batch, length) and their word vectors (batch, length, size).
 
+        ``LAYER_MIX`` vectors have a layer axis (batch, length, layers, size), mixed here.
+
         Returns the encoder outputs (batch, length, hidden), the padding mask (batch, length;
         True on real tokens) and the decoder's initial state (layers, batch, hidden).
         """
@@ -165,6 +175,10 @@ class Seq2Seq(nn.Module):
         if self.word_projection is not None:
             if vectors is None:
                 raise ValueError("this model needs the source's word vectors")
+            if self.layer_weights is not None and self.layer_scale is not None:
+                # (batch, length, layers, size) -> (batch, length, size)
+                mix = torch.softmax(self.layer_weights, dim=0) * self.layer_scale
+                vectors = torch.einsum("blks,k->bls", vectors, mix)
             embedded = embedded + self.word_projection(vectors)
         embedded = self.dropout(embedded)
         packed = nn.utils.rnn.pack_padded_sequence(

@@ -53,6 +53,7 @@ from lang2ltl2_grounding.core.lt.model import (
 from lang2ltl2_grounding.core.lt.templates import generate_labelled
 from lang2ltl2_grounding.core.lt.word_vectors import (
     CONTEXTUAL,
+    LAYER_MIX,
     STATIC,
     WORD_VECTOR_KINDS,
     WORD_VECTOR_SIZE,
@@ -142,8 +143,10 @@ def _pad(sequences: Sequence[Sequence[int]]) -> torch.Tensor:
 
 
 def _pad_vectors(matrices: Sequence[torch.Tensor]) -> torch.Tensor:
+    """Pad (words, ...) matrices to one (batch, words, ...) tensor with zeros."""
     width = max(1, max(len(m) for m in matrices))
-    out = torch.zeros((len(matrices), width, WORD_VECTOR_SIZE))
+    inner = matrices[0].shape[1:] if matrices else (WORD_VECTOR_SIZE,)
+    out = torch.zeros((len(matrices), width, *inner))
     for row, matrix in enumerate(matrices):
         out[row, : len(matrix)] = matrix
     return out
@@ -387,12 +390,12 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     started = time.monotonic()
     bar = tqdm(total=total_steps, desc=f"lt train {split.name} member {index}", unit="batch",
                disable=not progress, position=index)
-    if config.word_vector_size and config.word_vector_kind == CONTEXTUAL:
+    if config.word_vector_size and config.word_vector_kind in (CONTEXTUAL, LAYER_MIX):
         # MiniLM runs once per distinct command of the pools, before training (minutes).
         bar.set_postfix_str("MiniLM vectors of the augmented commands")
         pools = min(options.augmentation_pools or options.epochs, options.epochs)
         texts = [text for pool in range(pools) for text, _ in epoch_pairs(pool)]
-        ContextualWordVectors().precompute(
+        ContextualWordVectors(all_layers=config.word_vector_kind == LAYER_MIX).precompute(
             [_model_words(tokenize(text))[0] for text in (*texts, *validation_utterances)])
     history: list[dict[str, float]] = []
     for epoch in range(options.epochs):

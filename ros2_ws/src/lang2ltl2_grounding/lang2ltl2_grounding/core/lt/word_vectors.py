@@ -17,6 +17,11 @@ about it. MiniLM reads the lifted symbols as the place names of ``SYMBOL_PLACEHO
 "a" is an article to it); the model still tells the symbols apart by their own embeddings.
 Vectors depend on the whole command, so they are cached per command (``precompute`` fills the
 cache for a training set in batches; at run time the cache is bounded).
+
+``ContextualWordVectors(all_layers=True)`` (kind ``LAYER_MIX``): the same, but every layer's
+output (the embedding layer and the six transformer layers, ``MINILM_LAYERS``), each scaled to
+unit length; the model mixes them with learned weights (``model.Seq2Seq``), as ELMo does, since
+MiniLM's last layer is tuned for sentence similarity and lower layers keep more of word order.
 """
 
 from __future__ import annotations
@@ -33,6 +38,8 @@ from lang2ltl2_grounding.core.lt.dataset import SYMBOLS
 
 __all__ = [
     "CONTEXTUAL",
+    "LAYER_MIX",
+    "MINILM_LAYERS",
     "STATIC",
     "SYMBOL_PLACEHOLDERS",
     "WORD_VECTOR_KINDS",
@@ -46,8 +53,12 @@ WORD_VECTOR_SIZE = 384
 _EMBEDDING_KEY = "embeddings.word_embeddings.weight"
 STATIC = "static"
 CONTEXTUAL = "contextual"
+LAYER_MIX = "layer_mix"
 #: The kinds of frozen word vectors a model can be trained with (``ModelConfig``).
-WORD_VECTOR_KINDS: tuple[str, ...] = (STATIC, CONTEXTUAL)
+WORD_VECTOR_KINDS: tuple[str, ...] = (STATIC, CONTEXTUAL, LAYER_MIX)
+#: Outputs of MiniLM per word piece that ``LAYER_MIX`` keeps: the embedding layer and six
+#: transformer layers.
+MINILM_LAYERS = 7
 #: What MiniLM reads instead of each lifted symbol: one word piece each, a place name that
 #: no command mentions.
 SYMBOL_PLACEHOLDERS: dict[str, str] = dict(
@@ -139,18 +150,21 @@ class ContextualWordVectors:
     _cache_by_path: dict[str, dict[tuple[str, ...], torch.Tensor]] = {}
 
     def __init__(self, model_path: Path | str | None = None, cache_limit: int = 10_000,
-                 batch_size: int = 128) -> None:
+                 batch_size: int = 128, all_layers: bool = False) -> None:
         """Use the MiniLM files in ``model_path`` (default: the packaged model).
 
-        Instances for the same folder share MiniLM and the caches. At most ``cache_limit``
-        commands are cached at run time (the cache starts over when full); those
-        ``precompute`` stored stay.
+        Each word gets its last-layer vector (384), or with ``all_layers`` one per layer
+        (``MINILM_LAYERS`` x 384). Instances for the same folder and layers share MiniLM and
+        the caches. At most ``cache_limit`` commands are cached at run time (the cache starts
+        over when full); those ``precompute`` stored stay.
         """
         self.model_path = _packaged_path(model_path)
         self.cache_limit = cache_limit
         self.batch_size = batch_size
-        self._kept = self._kept_by_path.setdefault(self.model_path, {})
-        self._cache = self._cache_by_path.setdefault(self.model_path, {})
+        self.all_layers = all_layers
+        key = f"{self.model_path}|{'all layers' if all_layers else 'last layer'}"
+        self._kept = self._kept_by_path.setdefault(key, {})
+        self._cache = self._cache_by_path.setdefault(key, {})
 
     @classmethod
     def clear_cache(cls) -> None:
@@ -186,16 +200,20 @@ class ContextualWordVectors:
                 texts = [[SYMBOL_PLACEHOLDERS.get(w, w) for w in commands[i]] for i in rows]
                 encoded = tokenizer(texts, is_split_into_words=True, padding=True,
                                     truncation=True, return_tensors="pt")
-                hidden = encoder(**encoded).last_hidden_state
+                outputs = encoder(**encoded, output_hidden_states=self.all_layers)
+                # (batch, pieces, layers, 384): one layer, or the embeddings and all six
+                hidden = (torch.stack(outputs.hidden_states, dim=2) if self.all_layers
+                          else outputs.last_hidden_state.unsqueeze(2))
                 for position, row in enumerate(rows):
                     words = torch.tensor([-1 if w is None else w
                                           for w in encoded.word_ids(position)])
                     real = words >= 0
                     # words cut off by truncation (over 512 pieces) keep a zero vector
-                    sums = torch.zeros(len(commands[row]), WORD_VECTOR_SIZE)
+                    sums = torch.zeros(len(commands[row]), *hidden.shape[2:])
                     sums.index_add_(0, words[real], hidden[position][real])
                     # half precision (half the memory), at training and run time alike
-                    out[row] = torch.nn.functional.normalize(sums, dim=1).half()
+                    vectors = torch.nn.functional.normalize(sums, dim=-1).half()
+                    out[row] = vectors if self.all_layers else vectors.squeeze(1)
         return out
 
     def precompute(self, commands: Sequence[Sequence[str]]) -> int:
@@ -226,10 +244,13 @@ class ContextualWordVectors:
 
 
 def source_vectors(kind: str, commands: Sequence[Sequence[str]]) -> list[torch.Tensor]:
-    """Each command's (words, 384) frozen vectors of the given kind."""
+    """Each command's frozen vectors of the given kind: (words, 384).
+
+    ``LAYER_MIX``: (words, ``MINILM_LAYERS``, 384).
+    """
     if kind == STATIC:
         static = WordVectors()
         return [static.matrix(words) for words in commands]
-    if kind == CONTEXTUAL:
-        return ContextualWordVectors().matrices(commands)
+    if kind in (CONTEXTUAL, LAYER_MIX):
+        return ContextualWordVectors(all_layers=kind == LAYER_MIX).matrices(commands)
     raise ValueError(f"unknown word vector kind {kind!r}; use one of {WORD_VECTOR_KINDS}")
