@@ -1,9 +1,9 @@
 """The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI.
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
-shipped two-model ensemble (contextual MiniLM word vectors) measures 110/117 = 94.0% on the
+shipped two-model ensemble (contextual MiniLM word vectors) measures 112/117 = 95.7% on the
 utterance split's seed-0 test part, 73/76 = 96.1% on the hand-written new phrasings and
-142/150 = 94.7% on the independently written ones (models/lt/MODEL_CARD.md); the issue's 99.5%
+141/150 = 94.0% on the independently written ones (models/lt/MODEL_CARD.md); the issue's 99.5%
 on the utterance split is NOT reached, nor 95% on the independent phrasings. The floors sit
 one command under the measured values: MiniLM's float arithmetic differs slightly between
 CPUs, which may turn one near-tie answer on another machine.
@@ -23,8 +23,10 @@ from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import load_dataset, utterance_split
 from lang2ltl2_grounding.core.lt.evaluate import (
     INDEPENDENT_PHRASINGS_FILE,
+    VALIDATION_COMPOSITIONS,
     evaluate,
     load_new_phrasings,
+    run_evaluation,
 )
 from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
@@ -40,6 +42,20 @@ INDEPENDENT_PHRASINGS_FLOOR = 0.93
 @pytest.fixture(scope="module")
 def translator() -> EmbeddedTranslator:
     return EmbeddedTranslator()
+
+
+def test_the_validation_split_scores_rows_and_compositions_of_them() -> None:
+    rows, compositions = run_evaluation("validation", retrieval=False)
+    assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
+    assert compositions.total == VALIDATION_COMPOSITIONS
+    assert set(compositions.per_pattern) == {"composition"}
+    # measured 103/111 and 156/200 (lang2ltl2 lt eval --split validation); floors well under
+    assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
+                                                                    compositions.failures)
+    with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
+        run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
+    with pytest.raises(ValueError, match="unknown split"):
+        run_evaluation("dev")
 
 
 def test_utterance_split_seed0_test_accuracy(translator: EmbeddedTranslator) -> None:

@@ -9,24 +9,37 @@ Splits (``lang2ltl2 lt eval --split ...``):
   symbols substituted).
 * ``new``: the hand-written new phrasings of ``data/new_phrasings.csv`` and the independent ones
   of ``data/independent_phrasings.csv`` (neither ever trained on), with the shipped model.
+* ``validation`` (not in ``all``): what to choose a recipe on without reading any test set: the
+  utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
+  (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
+  trained on that split.
 """
 
 from __future__ import annotations
 
 import csv
+import random
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 
 from apmdp_planner.core.errors import FormulaError
-from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, normalize
+from apmdp_planner.core.ltl import (
+    are_equivalent,
+    atomic_propositions,
+    normalize,
+    prefix_to_infix,
+)
 
 from lang2ltl2_grounding.core.errors import TranslationError
 from lang2ltl2_grounding.core.lt.dataset import (
     Example,
+    compose,
     formula_split,
+    is_consistent,
     load_dataset,
+    mention_ordered,
     utterance_split,
 )
 from lang2ltl2_grounding.core.types import Translation
@@ -35,6 +48,7 @@ __all__ = [
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
+    "VALIDATION_COMPOSITIONS",
     "NEW_PHRASINGS_FILE",
     "equivalent",
     "evaluate",
@@ -49,6 +63,9 @@ NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.c
 INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
+#: Conjunctions of two validation commands scored by ``--split validation``.
+VALIDATION_COMPOSITIONS = 200
+SPLITS = ("utterance", "formula", "new", "validation", "all")
 
 
 @dataclass
@@ -123,6 +140,15 @@ def evaluate(
     return result
 
 
+def validation_compositions(validation: Sequence[Example],
+                            count: int = VALIDATION_COMPOSITIONS) -> list[Example]:
+    """``count`` conjunctions of two validation commands (``dataset.compose``, seed 0)."""
+    rows = [mention_ordered(e) for e in validation if is_consistent(e)]
+    return [Example(utterance=text, prefix=prefix, infix=prefix_to_infix(list(prefix)),
+                    pattern="composition", nprops=0)
+            for text, prefix in compose(rows, count, random.Random(0))]
+
+
 def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
     """Load the hand-written set (columns ``utterance, ltl`` [infix], ``pattern``)."""
     examples = []
@@ -142,10 +168,11 @@ def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
 
 def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) -> str:
     """Render results as a plain-text table (overall, then per pattern)."""
-    lines = [f"{'evaluation':48s} {'correct':>8s} {'total':>6s} {'accuracy':>9s}"]
+    width = max([48, *(len(result.name) for result in results)])
+    lines = [f"{'evaluation':{width}s} {'correct':>8s} {'total':>6s} {'accuracy':>9s}"]
     lines.append("-" * len(lines[0]))
     for result in results:
-        lines.append(f"{result.name:48s} {result.correct:8d} {result.total:6d} "
+        lines.append(f"{result.name:{width}s} {result.correct:8d} {result.total:6d} "
                      f"{100 * result.accuracy:8.2f}%")
     for result in results:
         if result.right_confidences and result.wrong_confidences:
@@ -160,7 +187,7 @@ def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) 
             lines.append(f"per pattern: {result.name}")
             for pattern in sorted(result.per_pattern):
                 good, total = result.per_pattern[pattern]
-                lines.append(f"  {pattern:46s} {good:8d} {total:6d} "
+                lines.append(f"  {pattern:{width - 2}s} {good:8d} {total:6d} "
                              f"{100 * good / total:8.2f}%")
     return "\n".join(lines)
 
@@ -173,24 +200,25 @@ def run_evaluation(
     beam_size: int = 1,
     member: int | None = None,
 ) -> list[EvaluationResult]:
-    """Evaluate the shipped models on ``utterance``, ``formula``, ``new`` or ``all``.
+    """Evaluate on ``utterance``, ``formula``, ``new``, ``all`` (those three) or ``validation``.
 
     ``seed`` picks the utterance split; the model in ``model_dir`` must have been trained on
     that split's train part (its checkpoint says so), else ValueError: any other model has
-    seen part of that test set. ``beam_size`` and ``member`` go to ``EmbeddedTranslator``.
+    seen part of that test (or validation) set. ``beam_size`` and ``member`` go to
+    ``EmbeddedTranslator``.
     """
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
 
-    if split not in ("utterance", "formula", "new", "all"):
-        raise ValueError(f"unknown split {split!r}; use utterance, formula, new or all")
+    if split not in SPLITS:
+        raise ValueError(f"unknown split {split!r}; use one of {', '.join(SPLITS)}")
     examples = load_dataset()
     results = []
-    needs_main = split in ("utterance", "new", "all")
+    needs_main = split in ("utterance", "new", "validation", "all")
     translator = (EmbeddedTranslator(model_dir, beam_size=beam_size, member=member)
                   if needs_main else None)
-    if split in ("utterance", "all"):
+    utterances = utterance_split(examples, seed)
+    if split in ("utterance", "validation", "all"):
         assert translator is not None
-        utterances = utterance_split(examples, seed)
         trained_on = translator.metadata.get("split")
         if trained_on != utterances.name:
             raise ValueError(
@@ -198,6 +226,15 @@ def run_evaluation(
                 f"{utterances.name!r}: it has seen part of that test set; train one with "
                 f"'lang2ltl2 lt train --split-seed {seed} --out DIR' and pass --model-dir DIR"
             )
+    if split == "validation":
+        assert translator is not None
+        results.append(evaluate(f"utterance split seed {seed} validation (embedded)",
+                                translator.translate_batch, utterances.validation))
+        results.append(evaluate(
+            f"utterance split seed {seed} validation compositions (embedded)",
+            translator.translate_batch, validation_compositions(utterances.validation)))
+    if split in ("utterance", "all"):
+        assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",
                                 translator.translate_batch, utterances.test))
         if retrieval:
