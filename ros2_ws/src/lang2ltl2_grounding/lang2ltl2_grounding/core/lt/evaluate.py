@@ -48,13 +48,15 @@ __all__ = [
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
-    "VALIDATION_COMPOSITIONS",
     "NEW_PHRASINGS_FILE",
+    "SPLITS",
+    "VALIDATION_COMPOSITIONS",
     "equivalent",
     "evaluate",
     "format_table",
     "load_new_phrasings",
     "run_evaluation",
+    "validation_compositions",
 ]
 
 NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.csv"
@@ -65,6 +67,7 @@ INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two validation commands scored by ``--split validation``.
 VALIDATION_COMPOSITIONS = 200
+#: What ``run_evaluation`` (``lang2ltl2 lt eval --split``) can score.
 SPLITS = ("utterance", "formula", "new", "validation", "all")
 
 
@@ -223,7 +226,8 @@ def run_evaluation(
         if trained_on != utterances.name:
             raise ValueError(
                 f"the model in {translator.path} was trained on {trained_on!r}, not on "
-                f"{utterances.name!r}: it has seen part of that test set; train one with "
+                f"{utterances.name!r}: it has seen part of that split's validation and test "
+                f"sets; train one with "
                 f"'lang2ltl2 lt train --split-seed {seed} --out DIR' and pass --model-dir DIR"
             )
     if split == "validation":
