@@ -917,15 +917,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{x} must be avoided until {y} has been {pp}",
         "{x} stays forbidden until you {v} {y}",
         "{do}stay away from {x} until {y} is reached",
-        # the operand that comes first is named first
-        "{y} must be {pp} before {vg} {x}",
-        "{y} has to be {pp} before you may {v} {x}",
-        "{y} needs to come before any visit to {x}",
-        "{y} first, {x} only once {y} has been {pp}",
-        "make sure {y} has been {pp} before you {v} {x}",
-        "only once {y} has been {pp} may you {v} {x}",
-        "{y} must precede {x}",
-        "{y} is required before {x} is allowed",
     ),
     "future_avoidance": (
         "once you have {vp} {x}, {never} {v} {y} {fromthen}",
@@ -990,14 +981,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{x} happens exactly when {y} happens one step later",
         "{do}{v} {y} {imm} after every visit to {x}, but only then",
         "{y} is {pp} at the next step if, and only if, {x} is {pp} now",
-        # told from the later one, looking back
-        "if {y} happens, {x} must have happened one step before, and {x} is always "
-        "followed by {y}",
-        "{y} happens exactly when {x} happened one time step earlier",
-        "{y} now if and only if {x} at the previous step",
-        "whenever {y} is {pp}, {x} must have been {pp} just one step in the past, and only then",
-        "{y} may only happen right after {x}, and must happen right after every {x}",
-        "{x} always comes one step before {y}, and {y} one step after {x}",
     ),
     "delayed_reaction": (
         "whenever you {v} {x}, {v} {y} {later}",
