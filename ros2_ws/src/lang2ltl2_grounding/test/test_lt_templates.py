@@ -8,7 +8,7 @@ from collections import Counter
 
 import pytest
 from apmdp_planner.core.ltl import parse, prefix_to_infix
-from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
+from lang2ltl2_grounding.core.lt.dataset import tokenize
 from lang2ltl2_grounding.core.lt.patterns import (
     COUNTED_PATTERNS,
     PATTERNS,
@@ -18,6 +18,7 @@ from lang2ltl2_grounding.core.lt.patterns import (
 from lang2ltl2_grounding.core.lt.templates import (
     FRAMES,
     SIZES,
+    chains_told_from_their_end,
     frame_counts,
     generate,
     generate_labelled,
@@ -119,9 +120,5 @@ def test_chains_are_also_told_from_their_end() -> None:
     share of ordered visits name the chain's last symbol first (18.5% on this seed, printed by
     ``python -m lang2ltl2_grounding.core.lt.templates``; the generator whose clauses kept chain
     order does not reach 14%)."""
-    items = [item for item in generate_labelled(random.Random(4), 6000)
-             if item.pattern in ("ordered_visit", "strictly_ordered_visit")
-             and len(item.symbols) >= 3]
-    from_the_end = [item for item in items
-                    if symbols_in_order(tokenize(item.utterance))[0] == item.symbols[-1]]
-    assert len(from_the_end) > 0.14 * len(items), (len(from_the_end), len(items))
+    from_the_end, chains = chains_told_from_their_end(random.Random(4), 6000)
+    assert from_the_end > 0.14 * chains, (from_the_end, chains)

@@ -41,6 +41,7 @@ __all__ = [
     "FRAMES",
     "SIZES",
     "Labelled",
+    "chains_told_from_their_end",
     "frame_counts",
     "generate",
     "generate_labelled",
@@ -1140,19 +1141,29 @@ def generate(rng: random.Random, count: int) -> list[tuple[str, tuple[str, ...]]
     return [(item.utterance, item.prefix) for item in generate_labelled(rng, count)]
 
 
+def chains_told_from_their_end(rng: random.Random, count: int) -> tuple[int, int]:
+    """Count the ordered visits over 3+ symbols that name the chain's last symbol first.
 
-if __name__ == "__main__":  # python -m lang2ltl2_grounding.core.lt.templates: the figures
+    Returns (those, all ordered visits over 3+ symbols) among ``count`` generated commands.
+    """
+    # dataset imports this module, so its tokenizer is imported here, not at the top
     from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
 
+    chains = [item for item in generate_labelled(rng, count)
+              if item.pattern in ("ordered_visit", "strictly_ordered_visit")
+              and len(item.symbols) >= 3]
+    from_the_end = sum(symbols_in_order(tokenize(item.utterance))[0] == item.symbols[-1]
+                       for item in chains)
+    return from_the_end, len(chains)
+
+
+
+if __name__ == "__main__":  # python -m lang2ltl2_grounding.core.lt.templates: the figures
     counts = frame_counts()
     print(f"{sum(counts.values())} frames: " + ", ".join(f"{p} {n}" for p, n in counts.items()))
     for total in (3_000, 20_000):
         distinct = {item.utterance for item in generate_labelled(random.Random(0), total)}
         print(f"{len(distinct)} distinct commands in {total} (seed 0)")
-    chains = [item for item in generate_labelled(random.Random(4), 6_000)
-              if item.pattern in ("ordered_visit", "strictly_ordered_visit")
-              and len(item.symbols) >= 3]
-    from_the_end = sum(symbols_in_order(tokenize(item.utterance))[0] == item.symbols[-1]
-                       for item in chains)
-    print(f"{from_the_end / len(chains):.1%} of the {len(chains)} ordered visits over 3+ symbols "
+    from_the_end, chains = chains_told_from_their_end(random.Random(4), 6_000)
+    print(f"{from_the_end / chains:.1%} of the {chains} ordered visits over 3+ symbols "
           "name the chain's last symbol first (6,000 commands, seed 4)")
