@@ -23,6 +23,7 @@ from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import load_dataset, utterance_split
 from lang2ltl2_grounding.core.lt.evaluate import (
     INDEPENDENT_PHRASINGS_FILE,
+    PHRASING_VALIDATION_FILE,
     VALIDATION_COMPOSITIONS,
     evaluate,
     load_new_phrasings,
@@ -45,13 +46,17 @@ def translator() -> EmbeddedTranslator:
 
 
 def test_the_validation_split_scores_rows_and_compositions_of_them() -> None:
-    rows, compositions = run_evaluation("validation", retrieval=False)
+    rows, compositions, phrasings = run_evaluation("validation", retrieval=False)
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS
     assert set(compositions.per_pattern) == {"composition"}
-    # measured 103/111 and 156/200 (lang2ltl2 lt eval --split validation); floors well under
+    assert phrasings.total == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
+    assert len(phrasings.per_pattern) == 15
+    # measured 103/111, 156/200 and 258/281 (lang2ltl2 lt eval --split validation); floors
+    # well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)
+    assert phrasings.accuracy >= 0.88, phrasings.failures
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):

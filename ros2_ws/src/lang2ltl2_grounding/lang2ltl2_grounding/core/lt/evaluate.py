@@ -12,7 +12,8 @@ Splits (``lang2ltl2 lt eval --split ...``):
 * ``validation`` (not in ``all``): what to choose a recipe on without reading any test set: the
   utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
   (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
-  trained on that split.
+  trained on that split, and the phrasings of ``data/phrasing_validation.csv`` (never trained
+  on; training's epoch choice does not read them).
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ __all__ = [
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
     "NEW_PHRASINGS_FILE",
+    "PHRASING_VALIDATION_FILE",
     "SPLITS",
     "VALIDATION_COMPOSITIONS",
     "equivalent",
@@ -63,6 +65,13 @@ NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.c
 #: 150 commands (10 per pattern) written by a separate author (an agent that saw neither the
 #: dataset, the sentence-frame generator nor ``new_phrasings.csv``), never trained on.
 INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
+#: 281 commands for choosing recipes on phrasings (``--split validation``), by two more authors
+#: (agents that saw no file of the project, only the 15 patterns' definitions; column
+#: ``author``), 10 per pattern each, labelled as (pattern, symbols, count) and built by
+#: ``patterns.pattern_prefix``; 19 rows equal up to symbol renaming to a dataset row, to a
+#: command of the shipped model's augmented training data or to a row before them were left
+#: out. Never trained on (``train.evaluated_utterances``).
+PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two validation commands scored by ``--split validation``.
@@ -237,6 +246,8 @@ def run_evaluation(
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
             translator.translate_batch, validation_compositions(utterances.validation)))
+        results.append(evaluate("phrasing validation (embedded)", translator.translate_batch,
+                                load_new_phrasings(PHRASING_VALIDATION_FILE)))
     if split in ("utterance", "all"):
         assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",

@@ -36,7 +36,11 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
 )
 from lang2ltl2_grounding.core.lt.decoding import beam_decode
-from lang2ltl2_grounding.core.lt.evaluate import INDEPENDENT_PHRASINGS_FILE, load_new_phrasings
+from lang2ltl2_grounding.core.lt.evaluate import (
+    INDEPENDENT_PHRASINGS_FILE,
+    PHRASING_VALIDATION_FILE,
+    load_new_phrasings,
+)
 from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
@@ -116,6 +120,18 @@ class TrainingOptions:
     augmentation_pools: int = 2
     #: Models in the ensemble (seeds seed, seed + 1, ...), decoded together.
     members: int = 2
+
+
+def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
+    """Return what training must not see: ``split``'s validation and test commands, the phrasings.
+
+    The three phrasing sets are never trained on; ``augment`` drops every augmented command equal
+    to one of these up to symbol renaming.
+    """
+    return [example.utterance for example in (
+        *split.validation, *split.test, *load_new_phrasings(),
+        *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE),
+        *load_new_phrasings(PHRASING_VALIDATION_FILE))]
 
 
 def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
@@ -347,10 +363,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     bos = target.index[BOS]
     deltas = need_deltas(target)
 
-    # Nothing that is evaluated is trained on: the split's validation and test commands and
-    # the new phrasings are excluded from the augmented data (up to symbol renaming).
-    held_out = [e.utterance for e in (*split.validation, *split.test, *load_new_phrasings(),
-                                      *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE))]
+    held_out = evaluated_utterances(split)
 
     # Each augmented copy is made once (the precompute below and the epochs both read it).
     pool_pairs: dict[int, list[tuple[str, tuple[str, ...]]]] = {}

@@ -1,0 +1,61 @@
+"""The hand-written phrasing sets: well-formed, about the 15 patterns, and never trained on.
+
+``phrasing_validation.csv`` is what recipes are chosen on (``lang2ltl2 lt eval --split
+validation``), so the shipped recipe must train on none of its commands, up to symbol renaming:
+none is a dataset row, and none is among the augmented training data of seed 0's members.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import pytest
+from apmdp_planner.core.ltl import atomic_propositions
+from lang2ltl2_grounding.core.lt import dataset as lt_dataset
+from lang2ltl2_grounding.core.lt.evaluate import (
+    INDEPENDENT_PHRASINGS_FILE,
+    NEW_PHRASINGS_FILE,
+    PHRASING_VALIDATION_FILE,
+    load_new_phrasings,
+)
+from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
+from lang2ltl2_grounding.core.lt.train import TrainingOptions, evaluated_utterances
+
+PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE)
+
+
+@pytest.mark.parametrize("path", PHRASING_FILES, ids=lambda path: path.name)
+def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None:  # noqa: ANN001
+    for example in load_new_phrasings(path):
+        named = set(SYMBOLS) & set(lt_dataset.tokenize(example.utterance))
+        assert set(atomic_propositions(example.infix)) == named, example
+        assert example.pattern in (*PATTERNS, "composition"), example
+
+
+def test_the_phrasing_validation_set_covers_every_pattern() -> None:
+    counts = Counter(example.pattern for example in load_new_phrasings(PHRASING_VALIDATION_FILE))
+    assert set(counts) == set(PATTERNS)
+    assert min(counts.values()) >= 15 and sum(counts.values()) == 281, counts
+
+
+def test_no_phrasing_validation_command_is_trained_on() -> None:
+    examples = lt_dataset.load_dataset()
+    split = lt_dataset.utterance_split(examples, 0)
+    options = TrainingOptions()
+    held_out = evaluated_utterances(split)
+    trained = {lt_dataset.renamed_utterance(example.utterance) for example in examples}
+    for member in range(options.members):
+        for pool in range(options.augmentation_pools):
+            # the seeds train.train_member gives member `member`'s copy `pool`
+            pairs = lt_dataset.augment(
+                split.train, seed=options.seed + member + pool,
+                permutations=options.permutations, paraphrases=options.paraphrases,
+                compositions=options.compositions, balance_patterns=options.balance_patterns,
+                templates=options.templates, exclude=held_out)
+            trained.update(lt_dataset.renamed_utterance(text) for text, _ in pairs)
+    validation = load_new_phrasings(PHRASING_VALIDATION_FILE)
+    others = {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES[:2]
+              for e in load_new_phrasings(path)}
+    assert not [e.utterance for e in validation
+                if lt_dataset.renamed_utterance(e.utterance) in trained | others]
+    assert len({lt_dataset.renamed_utterance(e.utterance) for e in validation}) == len(validation)
