@@ -164,29 +164,6 @@ _FROMTHEN = (
     "from that point on", "for good", "afterwards", "ever again", "after that",
     "from that moment on",
 )
-#: "It does not have to be immediate": a reaction that may come later, not at the next step.
-_NOT_NOW = (
-    "not necessarily right away", "not necessarily immediately",
-    "it does not have to be immediate", "there is no need to do it right away", "no rush",
-    "there is no hurry", "whenever you can",
-    "it can wait", "not necessarily at the next step", "it need not be right after",
-    "any time later is fine", "when it suits you",
-)
-#: Extra visits allowed in a sequenced visit (only the order of the first arrivals matters).
-_EXTRA_VISITS_OK = (
-    "passing through any of them earlier is fine", "going through them out of turn is fine",
-    "extra visits along the way are allowed", "you may visit any of them at other times too",
-    "it is fine to pass by them at other times", "other visits in between do not matter",
-    "going past them early is no problem", "revisits and detours are allowed",
-    "you can stop at them more than once", "early visits are okay",
-)
-#: The order of a visit left open.
-_ANY_ORDER = (
-    "in any order", "in whichever order", "the order is up to you", "you choose the order",
-    "the order is left to you", "in an order of your choosing", "however you like",
-    "any sequence is fine", "no particular sequence is needed", "the order is your call",
-    "order does not matter", "whatever order works",
-)
 _NUMBER = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
 
 
@@ -546,10 +523,6 @@ _SLOTS: dict[str, _Slot] = {
     "s1": _sym(0),
     "s2": _sym(1),
     "last": lambda rng, ctx: ctx.symbols[-1],
-    "initlist": lambda rng, ctx: _plain_list(rng, ctx.symbols[:-1]),
-    "notnow": lambda rng, ctx: rng.choice(_NOT_NOW),
-    "extraok": lambda rng, ctx: rng.choice(_EXTRA_VISITS_OK),
-    "anyorder": lambda rng, ctx: rng.choice(_ANY_ORDER),
     "rest": lambda rng, ctx: _seq(rng, ctx.symbols[1:]),
     "init": lambda rng, ctx: _seq(rng, ctx.symbols[:-1]),
     "list": lambda rng, ctx: _plain_list(rng, ctx.shown),
@@ -627,10 +600,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "[n>=2]{do}{v} {list}, whichever order suits you",
         "make sure the robot {v3} {alist}",
         "{v} {alist}",
-        # the order left open, said in a separate clause
-        "[n>=2]{do}{v} {list}, {anyorder}",
-        "[n>=2]{list} all need visiting, {anyorder}",
-        "[n>=2]{do}{v} each of {list}, {anyorder}",
     ),
     "sequenced_visit": (
         "{do}{v} {seq}",
@@ -669,11 +638,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "the plan is {seq}",
         "{do}tour {olist} {inorder}",
         "{do}{v} {olist}, starting with {s1} and ending with {last}, {inorder}",
-        # only the order of the first arrivals matters: extra visits are allowed
-        "{do}{v} {seq}, {extraok}",
-        "{do}{v} {olist} {inorder}, {extraok}",
-        "{do}{v} {s1}, {later} {rest}, and {extraok}",
-        "{olist} {inorder}, but {extraok}",
     ),
     "ordered_visit": (
         "{do}{v} {olist}, but {chainnot}",
@@ -709,9 +673,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{do}{v} {olist} {inorder}, and do not {v} any later one before an earlier one",
         "{chainprior}, and {v} {last} {eventually}",
         "{do}{v} {olist}, and make sure {chainis}",
-        # the precedence clauses first, then that every one must be visited
-        "{chainnot}, but you do have to {v} every one of them",
-        "{chainuntil}, and all of them must be {pp}",
     ),
     "strictly_ordered_visit": (
         "{do}{v} {olist} {inorder}, {once}",
@@ -751,12 +712,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{do}{v} {olist}, {chainterse}, {once}",
         "{do}{revchain}, {once}",
         "{beforechain}, and never go back to any place once you have left it",
-        # one visit to each stop but the last, said of those stops
-        "{do}{v} {olist} {inorder}, with only one visit to {initlist}",
-        "{do}{v} {seq}, and {initlist} may be {pp} only once",
-        "{do}{v} {olist}, {chainterse}, and no second visit to {initlist}",
-        "{chainnot}, and {v} {initlist} only one time",
-        "{do}{v} {olist} {inorder}, one pass only, never going back to {initlist}",
     ),
     "patrolling": (
         "{do}{v} {alist} {forever}",
@@ -963,9 +918,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "{x} must be avoided until {y} has been {pp}",
         "{x} stays forbidden until you {v} {y}",
         "{do}stay away from {x} until {y} is reached",
-        # as a condition on what has not happened yet
-        "if {y} has not been {pp} yet, {x} is off limits",
-        "while {y} is still unvisited, {dont} {v} {x}",
     ),
     "future_avoidance": (
         "once you have {vp} {x}, {never} {v} {y} {fromthen}",
@@ -1062,11 +1014,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "if you ever {v} {x}, {v} {y} at some point after that",
         "{x} always eventually leads to {y}",
         "whenever you have {vp} {x}, you still need to {v} {y} {later}",
-        # the reaction may come later: immediacy denied
-        "whenever you {v} {x}, {v} {y} {later}, {notnow}",
-        "each visit to {x} must be followed by {vg} {y}, {notnow}",
-        "after every {x}, {y} has to follow, {notnow}",
-        "{do}{v} {y} some time after each visit to {x}, {notnow}",
     ),
     "prompt_reaction": (
         "whenever you {v} {x}, {v} {y} {immediately}",
@@ -1132,10 +1079,6 @@ FRAMES: dict[str, tuple[str, ...]] = {
         "before you {v} {y}, stay at {x}",
         "{x} has to hold until {y} holds",
         "{do}keep being at {x} until you get to {y}",
-        # the place to stay as the subject (passive); "till"
-        "{x} is not to be left until {y} is {pp}",
-        "{x} must not be left before {y} is {pp}",
-        "{do}stay at {x} till {y}",
     ),
 }
 
