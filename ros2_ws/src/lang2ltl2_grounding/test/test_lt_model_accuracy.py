@@ -52,7 +52,7 @@ def test_the_validation_split_scores_rows_and_compositions_of_them() -> None:
     assert set(compositions.per_pattern) == {"composition"}
     assert phrasings.total == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
     assert len(phrasings.per_pattern) == 15
-    # measured 103/111, 156/200 and 258/281 (lang2ltl2 lt eval --split validation); floors
+    # measured 103/111, 156/200 and 381/411 (lang2ltl2 lt eval --split validation); floors
     # well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)

@@ -35,7 +35,7 @@ def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None: 
 def test_the_phrasing_validation_set_covers_every_pattern() -> None:
     counts = Counter(example.pattern for example in load_new_phrasings(PHRASING_VALIDATION_FILE))
     assert set(counts) == set(PATTERNS)
-    assert min(counts.values()) >= 15 and sum(counts.values()) == 281, counts
+    assert min(counts.values()) >= 20 and sum(counts.values()) == 411, counts
 
 
 def test_no_phrasing_validation_command_is_trained_on() -> None:

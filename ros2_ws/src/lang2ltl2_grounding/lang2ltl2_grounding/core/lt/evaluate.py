@@ -65,12 +65,13 @@ NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.c
 #: 150 commands (10 per pattern) written by a separate author (an agent that saw neither the
 #: dataset, the sentence-frame generator nor ``new_phrasings.csv``), never trained on.
 INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
-#: 281 commands for choosing recipes on phrasings (``--split validation``), by two more authors
-#: (agents that saw no file of the project, only the 15 patterns' definitions; column
+#: 411 commands for choosing recipes on phrasings (``--split validation``), by three more
+#: authors (agents that saw no file of the project, only the 15 patterns' definitions; column
 #: ``author``), 10 per pattern each, labelled as (pattern, symbols, count) and built by
-#: ``patterns.pattern_prefix``; 19 rows equal up to symbol renaming to a dataset row, to a
-#: command of the shipped model's augmented training data or to a row before them were left
-#: out. Never trained on (``train.evaluated_utterances``).
+#: ``patterns.pattern_prefix``. Left out: rows whose symbols are not exactly the pattern's (an
+#: article "a"), and rows equal up to symbol renaming to a dataset row, to a command of the
+#: augmented training data (of the shipped recipe's members and of a four-member variant's) or
+#: to a row before them. Never trained on (``train.evaluated_utterances``).
 PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
