@@ -46,17 +46,19 @@ def translator() -> EmbeddedTranslator:
 
 
 def test_the_validation_split_scores_rows_and_compositions_of_them() -> None:
-    rows, compositions, phrasings = run_evaluation("validation", retrieval=False)
+    rows, compositions, phrasings, *by_author = run_evaluation("validation", retrieval=False)
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS
     assert set(compositions.per_pattern) == {"composition"}
     assert phrasings.total == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
     assert len(phrasings.per_pattern) == 15
+    assert len(by_author) == 3 and sum(part.total for part in by_author) == phrasings.total
+    assert sum(part.correct for part in by_author) == phrasings.correct
     # measured 103/111, 156/200 and 381/411 (lang2ltl2 lt eval --split validation); floors
     # well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)
-    assert phrasings.accuracy >= 0.88, phrasings.failures
+    assert phrasings.accuracy >= 0.88, [part.failures for part in by_author]
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):

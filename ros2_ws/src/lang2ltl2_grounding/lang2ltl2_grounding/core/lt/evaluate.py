@@ -13,7 +13,7 @@ Splits (``lang2ltl2 lt eval --split ...``):
   utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
   (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
   trained on that split, and the phrasings of ``data/phrasing_validation.csv`` (never trained
-  on; training's epoch choice does not read them).
+  on; training's epoch choice does not read them), in all and per author.
 """
 
 from __future__ import annotations
@@ -53,10 +53,12 @@ __all__ = [
     "PHRASING_VALIDATION_FILE",
     "SPLITS",
     "VALIDATION_COMPOSITIONS",
+    "combine",
     "equivalent",
     "evaluate",
     "format_table",
     "load_new_phrasings",
+    "phrasings_by_author",
     "run_evaluation",
     "validation_compositions",
 ]
@@ -179,6 +181,34 @@ def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
     return examples
 
 
+def phrasings_by_author(path: Path | str = PHRASING_VALIDATION_FILE) -> dict[str, list[Example]]:
+    """Return the phrasings of ``path`` grouped by its ``author`` column (first row's order)."""
+    with Path(path).open(newline="", encoding="utf-8") as handle:
+        authors = [row["author"].strip() for row in csv.DictReader(handle)]
+    groups: dict[str, list[Example]] = {}
+    for author, example in zip(authors, load_new_phrasings(path), strict=True):
+        groups.setdefault(author, []).append(example)
+    return groups
+
+
+def combine(name: str, results: Sequence[EvaluationResult]) -> EvaluationResult:
+    """One result for the union of ``results``' example sets (nothing is translated again).
+
+    Its failures stay with the parts (``--failures`` lists each miss once).
+    """
+    combined = EvaluationResult(name=name)
+    for result in results:
+        combined.total += result.total
+        combined.correct += result.correct
+        combined.right_confidences.extend(result.right_confidences)
+        combined.wrong_confidences.extend(result.wrong_confidences)
+        for pattern, (good, total) in result.per_pattern.items():
+            counts = combined.per_pattern.setdefault(pattern, [0, 0])
+            counts[0] += good
+            counts[1] += total
+    return combined
+
+
 def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) -> str:
     """Render results as a plain-text table (overall, then per pattern)."""
     width = max([48, *(len(result.name) for result in results)])
@@ -247,8 +277,11 @@ def run_evaluation(
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
             translator.translate_batch, validation_compositions(utterances.validation)))
-        results.append(evaluate("phrasing validation (embedded)", translator.translate_batch,
-                                load_new_phrasings(PHRASING_VALIDATION_FILE)))
+        by_author = [evaluate(f"phrasing validation, {author} (embedded)",
+                              translator.translate_batch, examples)
+                     for author, examples in phrasings_by_author().items()]
+        results.append(combine("phrasing validation, all authors (embedded)", by_author))
+        results.extend(by_author)
     if split in ("utterance", "all"):
         assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",
