@@ -45,7 +45,7 @@ def translator() -> EmbeddedTranslator:
     return EmbeddedTranslator()
 
 
-def test_the_validation_split_scores_rows_and_compositions_of_them() -> None:
+def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     rows, compositions, phrasings, *by_author = run_evaluation("validation", retrieval=False)
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS

@@ -2,7 +2,9 @@
 
 ``phrasing_validation.csv`` is what recipes are chosen on (``lang2ltl2 lt eval --split
 validation``), so the shipped recipe must train on none of its commands, up to symbol renaming:
-none is a dataset row, and none is among the augmented training data of seed 0's members.
+none is a dataset row, and none is among the augmented training data of seed 0's members even
+before training's exclusion of the set. So that exclusion drops nothing, and the shipped
+weights, trained before the set existed, are still what ``lang2ltl2 lt train`` makes.
 """
 
 from __future__ import annotations
@@ -42,7 +44,9 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
     examples = lt_dataset.load_dataset()
     split = lt_dataset.utterance_split(examples, 0)
     options = TrainingOptions()
-    held_out = evaluated_utterances(split)
+    validation = load_new_phrasings(PHRASING_VALIDATION_FILE)
+    excluded = {e.utterance for e in validation}
+    held_out = [text for text in evaluated_utterances(split) if text not in excluded]
     trained = {lt_dataset.renamed_utterance(example.utterance) for example in examples}
     for member in range(options.members):
         for pool in range(options.augmentation_pools):
@@ -53,9 +57,10 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
                 compositions=options.compositions, balance_patterns=options.balance_patterns,
                 templates=options.templates, exclude=held_out)
             trained.update(lt_dataset.renamed_utterance(text) for text, _ in pairs)
-    validation = load_new_phrasings(PHRASING_VALIDATION_FILE)
     others = {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES[:2]
               for e in load_new_phrasings(path)}
+    # A failure here after a change of the augmentation: the exclusion now drops these, so
+    # retrain the shipped weights (or leave the rows out of the set).
     assert not [e.utterance for e in validation
                 if lt_dataset.renamed_utterance(e.utterance) in trained | others]
     assert len({lt_dataset.renamed_utterance(e.utterance) for e in validation}) == len(validation)
