@@ -1,4 +1,4 @@
-"""The hand-written phrasing sets: well-formed, about the 15 patterns, and never trained on.
+"""The phrasing sets: well-formed, about the 15 patterns; the evaluated ones never trained on.
 
 ``phrasing_validation.csv`` is what recipes are chosen on (``lang2ltl2 lt eval --split
 validation``), so the shipped recipe must train on none of its commands, up to symbol renaming:
@@ -21,7 +21,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     load_new_phrasings,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
-from lang2ltl2_grounding.core.lt.train import TrainingOptions, evaluated_utterances
+from lang2ltl2_grounding.core.lt.train import TrainingOptions, evaluated_utterances, training_split
 
 PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE)
 
@@ -64,3 +64,29 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
     assert not [e.utterance for e in validation
                 if lt_dataset.renamed_utterance(e.utterance) in trained | others]
     assert len({lt_dataset.renamed_utterance(e.utterance) for e in validation}) == len(validation)
+
+
+def test_training_phrasings_are_well_formed_and_new() -> None:
+    examples = lt_dataset.load_training_phrasings()
+    assert len(examples) > 500 and {e.pattern for e in examples} == set(PATTERNS)
+    for example in examples:
+        named = set(SYMBOLS) & set(lt_dataset.tokenize(example.utterance))
+        assert set(atomic_propositions(example.infix)) == named, example
+    evaluated = {lt_dataset.renamed_utterance(e.utterance) for e in lt_dataset.load_dataset()}
+    evaluated |= {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES
+                  for e in load_new_phrasings(path)}
+    assert not [e.utterance for e in examples
+                if lt_dataset.renamed_utterance(e.utterance) in evaluated]
+
+
+@pytest.mark.parametrize("split", ["utterance", "formula"])
+def test_training_phrasings_join_only_the_training_part(split: str) -> None:
+    plain = training_split(TrainingOptions(split=split))
+    extended = training_split(TrainingOptions(split=split, phrasings=True))
+    assert extended.train[:len(plain.train)] == plain.train
+    assert (extended.validation, extended.test) == (plain.validation, plain.test)
+    added = extended.train[len(plain.train):]
+    assert len(added) > 400
+    if split == "formula":  # the held-out formulas stay unseen
+        assert not [e for e in added if (e.pattern, e.nprops) in lt_dataset.HELD_OUT_FORMULAS]
+        assert len(added) < len(lt_dataset.load_training_phrasings())

@@ -32,7 +32,12 @@ from pathlib import Path
 
 from apmdp_planner.core.ltl import PREFIX_ARITY, prefix_to_infix
 
-from lang2ltl2_grounding.core.lt.patterns import SYMBOLS, SYMMETRIC_PATTERNS
+from lang2ltl2_grounding.core.lt.patterns import (
+    COUNTED_PATTERNS,
+    SYMBOLS,
+    SYMMETRIC_PATTERNS,
+    pattern_prefix,
+)
 from lang2ltl2_grounding.core.lt.templates import generate_labelled
 
 __all__ = [
@@ -40,6 +45,7 @@ __all__ = [
     "HELD_OUT_FORMULAS",
     "SEEDS",
     "SYMBOLS",
+    "TRAINING_PHRASINGS_FILE",
     "Example",
     "Split",
     "augment",
@@ -49,6 +55,7 @@ __all__ = [
     "formula_split",
     "is_consistent",
     "load_dataset",
+    "load_training_phrasings",
     "mention_ordered",
     "renamed_utterance",
     "symbols_in_order",
@@ -56,6 +63,10 @@ __all__ = [
     "utterance_split",
 ]
 
+#: Extra training commands (``lt train --phrasings``), written for training by four authors
+#: who saw no file of the project (``load_training_phrasings``).
+TRAINING_PHRASINGS_FILE = (Path(__file__).resolve().parent / "data"
+                           / "training_phrasings.csv")
 #: The five seeds of the utterance split.
 SEEDS: tuple[int, ...] = (0, 1, 2, 3, 4)
 DATASET_FILE = "symbolic_batch12_noperm.csv"
@@ -189,6 +200,26 @@ def load_dataset(data_dir: Path | str | None = None) -> list[Example]:
                     nprops=len(ast.literal_eval(row["props"])),
                 )
             )
+    return examples
+
+
+def load_training_phrasings(path: Path | str | None = None) -> list[Example]:
+    """Load extra training commands (columns ``utterance, pattern, symbols, count, author``).
+
+    Their formulas are built by ``patterns.pattern_prefix`` from (pattern, symbols in role
+    order, count); ``nprops`` is the count for counted patterns, else the number of symbols,
+    as in the dataset. Default file: ``TRAINING_PHRASINGS_FILE``.
+    """
+    examples = []
+    with Path(path or TRAINING_PHRASINGS_FILE).open(newline="", encoding="utf-8") as handle:
+        for row in csv.DictReader(handle):
+            symbols = row["symbols"].split()
+            count = int(row["count"]) if row["count"].strip() else None
+            prefix = tuple(pattern_prefix(row["pattern"], symbols, count))
+            examples.append(Example(
+                utterance=row["utterance"].strip(), prefix=prefix,
+                infix=prefix_to_infix(list(prefix)), pattern=row["pattern"],
+                nprops=count if row["pattern"] in COUNTED_PATTERNS and count else len(symbols)))
     return examples
 
 

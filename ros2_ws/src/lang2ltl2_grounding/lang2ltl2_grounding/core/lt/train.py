@@ -71,12 +71,14 @@ __all__ = [
     "TrainingOptions",
     "default_model_dir",
     "build_source_vocabulary",
+    "evaluated_utterances",
     "load_members",
     "decode_batch",
     "decode_tokens",
     "save_checkpoint",
     "train",
     "train_member",
+    "training_split",
     "write_checksum",
 ]
 
@@ -120,6 +122,9 @@ class TrainingOptions:
     augmentation_pools: int = 2
     #: Models in the ensemble (seeds seed, seed + 1, ...), decoded together.
     members: int = 2
+    #: Add ``dataset.TRAINING_PHRASINGS_FILE``'s commands to the training part (not those of
+    #: the split's held-out formulas, nor any equal to an evaluated command).
+    phrasings: bool = False
 
 
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
@@ -323,11 +328,21 @@ def write_checksum(path: Path) -> str:
     return digest
 
 
-def _training_split(options: TrainingOptions) -> lt_dataset.Split:
+def training_split(options: TrainingOptions) -> lt_dataset.Split:
+    """Return the split ``options`` trains on, with the training phrasings if asked for."""
     examples = load_dataset()
     if options.split == "formula":
-        return lt_dataset.formula_split(examples)
-    return lt_dataset.utterance_split(examples, options.split_seed)
+        split = lt_dataset.formula_split(examples)
+    else:
+        split = lt_dataset.utterance_split(examples, options.split_seed)
+    if not options.phrasings:
+        return split
+    evaluated = {lt_dataset.renamed_utterance(text) for text in evaluated_utterances(split)}
+    held_out = lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else frozenset()
+    extra = [example for example in lt_dataset.load_training_phrasings()
+             if lt_dataset.renamed_utterance(example.utterance) not in evaluated
+             and (example.pattern, example.nprops) not in held_out]
+    return replace(split, train=(*split.train, *extra))
 
 
 def train_member(options: TrainingOptions, index: int = 0, progress: bool = True) -> Member:
@@ -342,7 +357,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     random.seed(options.seed)
     torch.manual_seed(options.seed)
     torch.use_deterministic_algorithms(True)
-    split = _training_split(options)
+    split = training_split(options)
     source_vocabulary = build_source_vocabulary(split.train)
     target = target_vocabulary()
     config = ModelConfig(
@@ -498,7 +513,7 @@ def train(
         raise ValueError(f"augmentation_pools must be 0 or more, not "
                          f"{options.augmentation_pools}")
     out_dir = Path(out_dir) if out_dir is not None else default_model_dir()
-    split = _training_split(options)  # fails early (missing dataset) before any process starts
+    split = training_split(options)  # fails early (missing dataset) before any process starts
     started = time.monotonic()
     processes = max(1, min(options.members, os.cpu_count() or 1))
     jobs = [(options, index, progress) for index in range(options.members)]
