@@ -35,9 +35,11 @@ lt-eval: setup  ## accuracy table of the lifted-translation model per split and 
 	$(ENV) && lang2ltl2 lt eval --split all
 
 LT_SEEDS_DIR ?= /tmp/lang2ltl2-lt-seeds
-lt-seeds: setup  ## the training recipe on utterance splits 1-4 (one ensemble each, ~16 min apiece)
+LT_TRAIN_FLAGS ?=
+lt-seeds: setup  ## the training recipe on utterance splits 1-4 (one ensemble each, ~18 min apiece)
 	$(ENV) && for seed in 1 2 3 4; do \
-	  lang2ltl2 lt train --split-seed $$seed --out $(LT_SEEDS_DIR)/seed$$seed --no-progress && \
+	  lang2ltl2 lt train --split-seed $$seed --out $(LT_SEEDS_DIR)/seed$$seed --no-progress \
+	    $(LT_TRAIN_FLAGS) && \
 	  lang2ltl2 lt eval --split utterance --seed $$seed --model-dir $(LT_SEEDS_DIR)/seed$$seed \
 	    --no-retrieval | sed -n 3p; done
 

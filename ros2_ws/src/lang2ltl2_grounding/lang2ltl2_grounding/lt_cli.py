@@ -81,9 +81,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--pools", type=_non_negative, default=None, metavar="N",
                        help="distinct augmented copies of the training set cycled through the "
                             "epochs (default 2; 0: a fresh one every epoch)")
-    train.add_argument("--phrasings", action="store_true",
-                       help="also train on core/lt/data/training_phrasings.csv (commands by "
-                            "four more authors)")
+    train.add_argument("--no-phrasings", action="store_true",
+                       help="leave out core/lt/data/training_phrasings.csv (the commands of "
+                            "four more authors the shipped models also train on)")
     train.add_argument("--threads", type=_positive, default=1,
                        help="torch threads per member (1 makes the run reproducible; default "
                             "1)")
@@ -215,8 +215,8 @@ def _run_train(args: argparse.Namespace) -> int:
             options = replace(options, word_vectors=args.word_vectors)
         if args.pools is not None:
             options = replace(options, augmentation_pools=args.pools)
-        if args.phrasings:
-            options = replace(options, phrasings=True)
+        if args.no_phrasings:
+            options = replace(options, phrasings=False)
         name = CHECKPOINT_NAME if split == "utterance" else FORMULA_CHECKPOINT_NAME
         try:
             train(args.out, options, progress=not args.no_progress, checkpoint_name=name)

@@ -1,12 +1,13 @@
 """The SHIPPED LT weights: accuracy by Spot equivalence, checksum, refusals, CLI.
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
-shipped two-model ensemble (contextual MiniLM word vectors) measures 112/117 = 95.7% on the
-utterance split's seed-0 test part, 73/76 = 96.1% on the hand-written new phrasings and
-141/150 = 94.0% on the independently written ones (models/lt/MODEL_CARD.md); the issue's 99.5%
-on the utterance split is NOT reached, nor 95% on the independent phrasings. The floors sit
-one command under the measured values: MiniLM's float arithmetic differs slightly between
-CPUs, which may turn one near-tie answer on another machine.
+shipped two-model ensemble (contextual MiniLM word vectors, trained with the training
+phrasings) measures 111/117 = 94.9% on the utterance split's seed-0 test part, 72/76 = 94.7%
+on the hand-written new phrasings and 141/150 = 94.0% on the independently written ones
+(models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT reached, nor 95% on
+new phrasings. The floors sit one command under the measured values: MiniLM's float
+arithmetic differs slightly between CPUs, which may turn one near-tie answer on another
+machine.
 """
 
 from __future__ import annotations
@@ -33,10 +34,10 @@ from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep, one command under the measured 112/117, 73/76, 141/150
+#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 141/150
 #: (targets 0.995 and 0.95).
-UTTERANCE_TEST_FLOOR = 0.945
-NEW_PHRASINGS_FLOOR = 0.94
+UTTERANCE_TEST_FLOOR = 0.94
+NEW_PHRASINGS_FLOOR = 0.93
 INDEPENDENT_PHRASINGS_FLOOR = 0.93
 
 
@@ -54,7 +55,7 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     assert len(phrasings.per_pattern) == 15
     assert len(by_author) == 3 and sum(part.total for part in by_author) == phrasings.total
     assert sum(part.correct for part in by_author) == phrasings.correct
-    # measured 103/111, 156/200 and 381/411 (lang2ltl2 lt eval --split validation); floors
+    # measured 102/111, 157/200 and 394/411 (lang2ltl2 lt eval --split validation); floors
     # well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)

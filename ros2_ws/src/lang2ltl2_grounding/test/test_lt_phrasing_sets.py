@@ -2,9 +2,9 @@
 
 ``phrasing_validation.csv`` is what recipes are chosen on (``lang2ltl2 lt eval --split
 validation``), so the shipped recipe must train on none of its commands, up to symbol renaming:
-none is a dataset row, and none is among the augmented training data of seed 0's members even
-before training's exclusion of the set. So that exclusion drops nothing, and the shipped
-weights, trained before the set existed, are still what ``lang2ltl2 lt train`` makes.
+none is a dataset row or a training phrasing, and none is among the augmented training data of
+seed 0's members even before training's exclusion of the set. So that exclusion drops nothing:
+the set does not shape the shipped training data at all.
 """
 
 from __future__ import annotations
@@ -41,13 +41,13 @@ def test_the_phrasing_validation_set_covers_every_pattern() -> None:
 
 
 def test_no_phrasing_validation_command_is_trained_on() -> None:
-    examples = lt_dataset.load_dataset()
-    split = lt_dataset.utterance_split(examples, 0)
     options = TrainingOptions()
+    split = training_split(options)  # with the training phrasings, as shipped
     validation = load_new_phrasings(PHRASING_VALIDATION_FILE)
     excluded = {e.utterance for e in validation}
     held_out = [text for text in evaluated_utterances(split) if text not in excluded]
-    trained = {lt_dataset.renamed_utterance(example.utterance) for example in examples}
+    trained = {lt_dataset.renamed_utterance(example.utterance)
+               for example in (*lt_dataset.load_dataset(), *split.train)}
     for member in range(options.members):
         for pool in range(options.augmentation_pools):
             # the seeds train.train_member gives member `member`'s copy `pool`
@@ -81,8 +81,8 @@ def test_training_phrasings_are_well_formed_and_new() -> None:
 
 @pytest.mark.parametrize("split", ["utterance", "formula"])
 def test_training_phrasings_join_only_the_training_part(split: str) -> None:
-    plain = training_split(TrainingOptions(split=split))
-    extended = training_split(TrainingOptions(split=split, phrasings=True))
+    plain = training_split(TrainingOptions(split=split, phrasings=False))
+    extended = training_split(TrainingOptions(split=split))
     assert extended.train[:len(plain.train)] == plain.train
     assert (extended.validation, extended.test) == (plain.validation, plain.test)
     added = extended.train[len(plain.train):]

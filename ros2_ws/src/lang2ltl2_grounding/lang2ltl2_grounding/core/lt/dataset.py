@@ -63,7 +63,8 @@ __all__ = [
     "utterance_split",
 ]
 
-#: Extra training commands (``lt train --phrasings``), written for training by four authors
+#: Extra training commands (``TrainingOptions.phrasings``; ``lt train --no-phrasings`` leaves
+#: them out), written for training by four authors
 #: who saw no file of the project (``load_training_phrasings``).
 TRAINING_PHRASINGS_FILE = (Path(__file__).resolve().parent / "data"
                            / "training_phrasings.csv")

@@ -124,7 +124,7 @@ class TrainingOptions:
     members: int = 2
     #: Add ``dataset.TRAINING_PHRASINGS_FILE``'s commands to the training part (not those of
     #: the split's held-out formulas, nor any equal to an evaluated command).
-    phrasings: bool = False
+    phrasings: bool = True
 
 
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
