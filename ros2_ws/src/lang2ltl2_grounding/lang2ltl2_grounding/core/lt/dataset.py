@@ -63,9 +63,8 @@ __all__ = [
     "utterance_split",
 ]
 
-#: Extra training commands (``TrainingOptions.phrasings``; ``lt train --no-phrasings`` leaves
-#: them out), written for training by four authors
-#: who saw no file of the project (``load_training_phrasings``).
+#: Extra training commands written by four authors who saw no file of the project
+#: (``load_training_phrasings``; ``TrainingOptions.phrasings``, ``lt train --no-phrasings``).
 TRAINING_PHRASINGS_FILE = (Path(__file__).resolve().parent / "data"
                            / "training_phrasings.csv")
 #: The five seeds of the utterance split.
