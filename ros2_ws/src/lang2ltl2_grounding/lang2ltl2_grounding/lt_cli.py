@@ -95,7 +95,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--split", choices=("utterance", "formula", "new", "validation", "all"),
                           default="all",
                           help="which evaluation (default all: the test sets; validation: the "
-                               "validation rows and compositions of them, to choose on)")
+                               "validation rows, compositions of them and the phrasing "
+                               "validation set, to choose on)")
     evaluate.add_argument("--seed", type=int, choices=range(5), default=0, metavar="N",
                           help="utterance split seed 0-4 (default 0); the model must have "
                                "been trained on it ('lt train --split-seed N')")

@@ -10,6 +10,7 @@ the set does not shape the shipped training data at all.
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import replace
 
 import pytest
 from apmdp_planner.core.ltl import atomic_propositions
@@ -21,17 +22,27 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     load_new_phrasings,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
-from lang2ltl2_grounding.core.lt.train import TrainingOptions, evaluated_utterances, training_split
+from lang2ltl2_grounding.core.lt.train import (
+    TrainingOptions,
+    augmented_copy,
+    evaluated_utterances,
+    training_split,
+)
 
 PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE)
 
 
-@pytest.mark.parametrize("path", PHRASING_FILES, ids=lambda path: path.name)
-def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None:  # noqa: ANN001
-    for example in load_new_phrasings(path):
+def assert_formulas_use_the_named_symbols(examples: list[lt_dataset.Example]) -> None:
+    for example in examples:
         named = set(SYMBOLS) & set(lt_dataset.tokenize(example.utterance))
         assert set(atomic_propositions(example.infix)) == named, example
-        assert example.pattern in (*PATTERNS, "composition"), example
+
+
+@pytest.mark.parametrize("path", PHRASING_FILES, ids=lambda path: path.name)
+def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None:  # noqa: ANN001
+    examples = load_new_phrasings(path)
+    assert_formulas_use_the_named_symbols(examples)
+    assert all(e.pattern in (*PATTERNS, "composition") for e in examples)
 
 
 def test_the_phrasing_validation_set_covers_every_pattern() -> None:
@@ -49,13 +60,9 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
     trained = {lt_dataset.renamed_utterance(example.utterance)
                for example in (*lt_dataset.load_dataset(), *split.train)}
     for member in range(options.members):
+        member_options = replace(options, seed=options.seed + member)  # as train_member seeds
         for pool in range(options.augmentation_pools):
-            # the seeds train.train_member gives member `member`'s copy `pool`
-            pairs = lt_dataset.augment(
-                split.train, seed=options.seed + member + pool,
-                permutations=options.permutations, paraphrases=options.paraphrases,
-                compositions=options.compositions, balance_patterns=options.balance_patterns,
-                templates=options.templates, exclude=held_out)
+            pairs = augmented_copy(member_options, split, pool, held_out)
             trained.update(lt_dataset.renamed_utterance(text) for text, _ in pairs)
     others = {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES[:2]
               for e in load_new_phrasings(path)}
@@ -69,9 +76,7 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
 def test_training_phrasings_are_well_formed_and_new() -> None:
     examples = lt_dataset.load_training_phrasings()
     assert len(examples) > 500 and {e.pattern for e in examples} == set(PATTERNS)
-    for example in examples:
-        named = set(SYMBOLS) & set(lt_dataset.tokenize(example.utterance))
-        assert set(atomic_propositions(example.infix)) == named, example
+    assert_formulas_use_the_named_symbols(examples)
     evaluated = {lt_dataset.renamed_utterance(e.utterance) for e in lt_dataset.load_dataset()}
     evaluated |= {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES
                   for e in load_new_phrasings(path)}

@@ -166,28 +166,21 @@ def validation_compositions(validation: Sequence[Example],
 
 def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
     """Load the hand-written set (columns ``utterance, ltl`` [infix], ``pattern``)."""
-    examples = []
     with Path(path).open(newline="", encoding="utf-8") as handle:
-        for row in csv.DictReader(handle):
-            examples.append(
-                Example(
-                    utterance=row["utterance"].strip(),
-                    prefix=(),
-                    infix=row["ltl"].strip(),
-                    pattern=row.get("pattern", "").strip() or "unknown",
-                    nprops=0,
-                )
-            )
-    return examples
+        return [_phrasing(row) for row in csv.DictReader(handle)]
+
+
+def _phrasing(row: dict[str, str]) -> Example:
+    return Example(utterance=row["utterance"].strip(), prefix=(), infix=row["ltl"].strip(),
+                   pattern=row.get("pattern", "").strip() or "unknown", nprops=0)
 
 
 def phrasings_by_author(path: Path | str = PHRASING_VALIDATION_FILE) -> dict[str, list[Example]]:
     """Return the phrasings of ``path`` grouped by its ``author`` column (first row's order)."""
-    with Path(path).open(newline="", encoding="utf-8") as handle:
-        authors = [row["author"].strip() for row in csv.DictReader(handle)]
     groups: dict[str, list[Example]] = {}
-    for author, example in zip(authors, load_new_phrasings(path), strict=True):
-        groups.setdefault(author, []).append(example)
+    with Path(path).open(newline="", encoding="utf-8") as handle:
+        for row in csv.DictReader(handle):
+            groups.setdefault(row["author"].strip(), []).append(_phrasing(row))
     return groups
 
 

@@ -69,6 +69,7 @@ __all__ = [
     "CHECKPOINT_NAME",
     "Member",
     "TrainingOptions",
+    "augmented_copy",
     "default_model_dir",
     "build_source_vocabulary",
     "evaluated_utterances",
@@ -137,6 +138,22 @@ def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
         *split.validation, *split.test, *load_new_phrasings(),
         *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE),
         *load_new_phrasings(PHRASING_VALIDATION_FILE))]
+
+
+def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
+                   exclude: Sequence[str]) -> list[tuple[str, tuple[str, ...]]]:
+    """Augmented copy ``pool`` of ``split``'s train part for the member seeded ``options.seed``.
+
+    ``exclude``: the commands never to train on (``evaluated_utterances``).
+    """
+    return augment(
+        split.train, seed=options.seed + pool, permutations=options.permutations,
+        paraphrases=options.paraphrases, compositions=options.compositions,
+        balance_patterns=options.balance_patterns, templates=options.templates,
+        exclude=exclude,
+        # the formula-holdout split's test formulas must not come in by the generator
+        exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
+    )
 
 
 def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
@@ -386,15 +403,7 @@ def train_member(options: TrainingOptions, index: int = 0, progress: bool = True
     def epoch_pairs(epoch: int) -> list[tuple[str, tuple[str, ...]]]:
         pool = epoch % options.augmentation_pools if options.augmentation_pools else epoch
         if pool not in pool_pairs:
-            pool_pairs[pool] = augment(
-                split.train, seed=options.seed + pool, permutations=options.permutations,
-                paraphrases=options.paraphrases, compositions=options.compositions,
-                balance_patterns=options.balance_patterns, templates=options.templates,
-                exclude=held_out,
-                # the formula-holdout split's test formulas must not come in by the generator
-                exclude_formulas=(lt_dataset.HELD_OUT_FORMULAS if options.split == "formula"
-                                  else ()),
-            )
+            pool_pairs[pool] = augmented_copy(options, split, pool, held_out)
         return pool_pairs[pool]
 
     steps_per_epoch = math.ceil(len(epoch_pairs(0)) / options.batch_size)
