@@ -47,19 +47,26 @@ def translator() -> EmbeddedTranslator:
 
 
 def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
-    rows, compositions, phrasings, *by_author = run_evaluation("validation", retrieval=False)
+    rows, compositions, phrasings, prompt_a, *rest = run_evaluation("validation",
+                                                                   retrieval=False)
+    by_author_a, prompt_b, by_author_b = rest[:3], rest[3], rest[4:]
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS
     assert set(compositions.per_pattern) == {"composition"}
     assert phrasings.total == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
     assert len(phrasings.per_pattern) == 15
-    assert len(by_author) == 3 and sum(part.total for part in by_author) == phrasings.total
-    assert sum(part.correct for part in by_author) == phrasings.correct
-    # measured 102/111, 157/200 and 394/411 (lang2ltl2 lt eval --split validation); floors
-    # well under
+    assert (prompt_a.total, prompt_b.total) == (411, 427)
+    assert prompt_a.total + prompt_b.total == phrasings.total
+    assert prompt_a.correct + prompt_b.correct == phrasings.correct
+    for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b)):
+        assert len(parts) == 3 and sum(part.total for part in parts) == prompt.total
+        assert sum(part.correct for part in parts) == prompt.correct
+    # measured 102/111, 157/200, 394/411 (prompt A) and 381/427 (prompt B) (lang2ltl2 lt
+    # eval --split validation); floors well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)
-    assert phrasings.accuracy >= 0.88, [part.failures for part in by_author]
+    assert prompt_a.accuracy >= 0.88, [part.failures for part in by_author_a]
+    assert prompt_b.accuracy >= 0.85, [part.failures for part in by_author_b]
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):

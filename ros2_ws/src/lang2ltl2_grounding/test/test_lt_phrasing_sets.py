@@ -20,6 +20,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
+    phrasings_by_author,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
 from lang2ltl2_grounding.core.lt.train import (
@@ -45,10 +46,17 @@ def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None: 
     assert all(e.pattern in (*PATTERNS, "composition") for e in examples)
 
 
-def test_the_phrasing_validation_set_covers_every_pattern() -> None:
-    counts = Counter(example.pattern for example in load_new_phrasings(PHRASING_VALIDATION_FILE))
-    assert set(counts) == set(PATTERNS)
-    assert min(counts.values()) >= 20 and sum(counts.values()) == 411, counts
+def test_the_phrasing_validation_set_covers_every_pattern_in_both_prompts() -> None:
+    groups = phrasings_by_author()
+    assert [prompt for prompt, _ in groups] == (["prompt A, pattern definitions"] * 3
+                                                + ["prompt B, formulas and example runs"] * 3)
+    for prompt, size in (("prompt A, pattern definitions", 411),
+                         ("prompt B, formulas and example runs", 427)):
+        examples = [e for (of, _), part in groups.items() if of == prompt for e in part]
+        counts = Counter(example.pattern for example in examples)
+        assert set(counts) == set(PATTERNS)
+        assert min(counts.values()) >= 20 and sum(counts.values()) == size, (prompt, counts)
+    assert sum(map(len, groups.values())) == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
 
 
 def test_no_phrasing_validation_command_is_trained_on() -> None:

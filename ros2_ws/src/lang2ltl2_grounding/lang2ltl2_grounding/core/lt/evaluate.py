@@ -13,7 +13,7 @@ Splits (``lang2ltl2 lt eval --split ...``):
   utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
   (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
   trained on that split, and the phrasings of ``data/phrasing_validation.csv`` (never trained
-  on; training's epoch choice does not read them), in all and per author.
+  on; training's epoch choice does not read them), in all, per prompt and per author.
 """
 
 from __future__ import annotations
@@ -67,13 +67,16 @@ NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.c
 #: 150 commands (10 per pattern) written by a separate author (an agent that saw neither the
 #: dataset, the sentence-frame generator nor ``new_phrasings.csv``), never trained on.
 INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
-#: 411 commands for choosing recipes on phrasings (``--split validation``), by three more
-#: authors (agents that saw no file of the project, only the 15 patterns' definitions; column
-#: ``author``), 10 per pattern each, labelled as (pattern, symbols, count) and built by
+#: 838 commands for choosing recipes on phrasings (``--split validation``) by six more authors
+#: (agents that saw no file of the project; columns ``author`` and ``prompt``), 10 per pattern
+#: each: three wrote from a one-page definition of the 15 patterns in words (prompt A, 411
+#: rows), three from the patterns' formulas and example runs, with no English description
+#: (prompt B, 427). Labelled as (pattern, symbols, count), the formula built by
 #: ``patterns.pattern_prefix``. Left out: rows whose symbols are not exactly the pattern's (an
-#: article "a"), and rows equal up to symbol renaming to a dataset row, to a command of the
-#: augmented training data (of the shipped recipe's members and of a four-member variant's) or
-#: to a row before them. Never trained on (``train.evaluated_utterances``).
+#: article "a"), and rows equal up to symbol renaming to a dataset row, a training phrasing, a
+#: command of the augmented training data (of the shipped recipe's members, and for prompt A
+#: of a four-member variant's) or to a row before them. Never trained on
+#: (``train.evaluated_utterances``).
 PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
@@ -175,12 +178,18 @@ def _phrasing(row: dict[str, str]) -> Example:
                    pattern=row.get("pattern", "").strip() or "unknown", nprops=0)
 
 
-def phrasings_by_author(path: Path | str = PHRASING_VALIDATION_FILE) -> dict[str, list[Example]]:
-    """Return the phrasings of ``path`` grouped by its ``author`` column (first row's order)."""
-    groups: dict[str, list[Example]] = {}
+def phrasings_by_author(
+    path: Path | str = PHRASING_VALIDATION_FILE,
+) -> dict[tuple[str, str], list[Example]]:
+    """Return the phrasings of ``path`` grouped by its ``prompt`` and ``author`` columns.
+
+    Keys are (prompt, author), in the order of their first rows.
+    """
+    groups: dict[tuple[str, str], list[Example]] = {}
     with Path(path).open(newline="", encoding="utf-8") as handle:
         for row in csv.DictReader(handle):
-            groups.setdefault(row["author"].strip(), []).append(_phrasing(row))
+            key = (row["prompt"].strip(), row["author"].strip())
+            groups.setdefault(key, []).append(_phrasing(row))
     return groups
 
 
@@ -270,11 +279,15 @@ def run_evaluation(
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
             translator.translate_batch, validation_compositions(utterances.validation)))
-        by_author = [evaluate(f"phrasing validation, {author} (embedded)",
-                              translator.translate_batch, examples)
-                     for author, examples in phrasings_by_author().items()]
-        results.append(combine("phrasing validation, all authors (embedded)", by_author))
-        results.extend(by_author)
+        by_author = {key: evaluate(f"phrasing validation, {key[1]} (embedded)",
+                                   translator.translate_batch, examples)
+                     for key, examples in phrasings_by_author().items()}
+        results.append(combine("phrasing validation, all authors (embedded)",
+                               list(by_author.values())))
+        for prompt in dict.fromkeys(prompt for prompt, _ in by_author):
+            parts = [result for (of, _), result in by_author.items() if of == prompt]
+            results.append(combine(f"phrasing validation, {prompt} (embedded)", parts))
+            results.extend(parts)
     if split in ("utterance", "all"):
         assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",
