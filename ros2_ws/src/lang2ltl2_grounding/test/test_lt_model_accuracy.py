@@ -3,9 +3,9 @@
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
 shipped two-model ensemble (contextual MiniLM word vectors, trained with the training
 phrasings) measures 111/117 = 94.9% on the utterance split's seed-0 test part, 72/76 = 94.7%
-on the hand-written new phrasings and 141/150 = 94.0% on the independently written ones
+on the hand-written new phrasings and 145/150 = 96.7% on the independently written ones
 (models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT reached, nor 95% on
-new phrasings. The floors sit one command under the measured values: MiniLM's float
+our new phrasings. The floors sit one command under the measured values: MiniLM's float
 arithmetic differs slightly between CPUs, which may turn one near-tie answer on another
 machine.
 """
@@ -34,11 +34,11 @@ from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 141/150
+#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 145/150
 #: (targets 0.995 and 0.95).
 UTTERANCE_TEST_FLOOR = 0.94
 NEW_PHRASINGS_FLOOR = 0.93
-INDEPENDENT_PHRASINGS_FLOOR = 0.93
+INDEPENDENT_PHRASINGS_FLOOR = 0.96
 
 
 @pytest.fixture(scope="module")
@@ -61,12 +61,12 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b)):
         assert len(parts) == 3 and sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 102/111, 157/200, 394/411 (prompt A) and 381/427 (prompt B) (lang2ltl2 lt
+    # measured 101/111, 161/200, 399/411 (prompt A) and 416/427 (prompt B) (lang2ltl2 lt
     # eval --split validation); floors well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)
-    assert prompt_a.accuracy >= 0.88, [part.failures for part in by_author_a]
-    assert prompt_b.accuracy >= 0.85, [part.failures for part in by_author_b]
+    assert prompt_a.accuracy >= 0.93, [part.failures for part in by_author_a]
+    assert prompt_b.accuracy >= 0.93, [part.failures for part in by_author_b]
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):
