@@ -36,7 +36,7 @@ lt-eval: setup  ## accuracy table of the lifted-translation model per split and 
 
 LT_SEEDS_DIR ?= /tmp/lang2ltl2-lt-seeds
 LT_TRAIN_FLAGS ?=
-lt-seeds: setup  ## the training recipe on utterance splits 1-4 (one ensemble each, ~18 min apiece)
+lt-seeds: setup  ## the training recipe on utterance splits 1-4 (one ensemble each, ~28 min apiece)
 	$(ENV) && for seed in 1 2 3 4; do \
 	  lang2ltl2 lt train --split-seed $$seed --out $(LT_SEEDS_DIR)/seed$$seed --no-progress \
 	    $(LT_TRAIN_FLAGS) && \

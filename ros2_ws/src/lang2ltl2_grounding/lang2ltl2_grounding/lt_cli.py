@@ -83,7 +83,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             "epochs (default 2; 0: a fresh one every epoch)")
     train.add_argument("--no-phrasings", action="store_true",
                        help="leave out core/lt/data/training_phrasings.csv (the commands of "
-                            "four more authors the shipped models also train on)")
+                            "twelve more authors the shipped models also train on)")
     train.add_argument("--threads", type=_positive, default=1,
                        help="torch threads per member (1 makes the run reproducible; default "
                             "1)")

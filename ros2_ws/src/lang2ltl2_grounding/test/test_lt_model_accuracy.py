@@ -3,7 +3,7 @@
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
 shipped two-model ensemble (contextual MiniLM word vectors, trained with the training
 phrasings) measures 111/117 = 94.9% on the utterance split's seed-0 test part, 72/76 = 94.7%
-on the hand-written new phrasings and 145/150 = 96.7% on the independently written ones
+on the hand-written new phrasings and 146/150 = 97.3% on the independently written ones
 (models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT reached, nor 95% on
 our new phrasings. The floors sit one command under the measured values: MiniLM's float
 arithmetic differs slightly between CPUs, which may turn one near-tie answer on another
@@ -34,11 +34,11 @@ from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 145/150
+#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 146/150
 #: (targets 0.995 and 0.95).
 UTTERANCE_TEST_FLOOR = 0.94
 NEW_PHRASINGS_FLOOR = 0.93
-INDEPENDENT_PHRASINGS_FLOOR = 0.96
+INDEPENDENT_PHRASINGS_FLOOR = 0.965
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b)):
         assert len(parts) == 3 and sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 101/111, 161/200, 399/411 (prompt A) and 416/427 (prompt B) (lang2ltl2 lt
+    # measured 100/111, 161/200, 402/411 (prompt A) and 419/427 (prompt B) (lang2ltl2 lt
     # eval --split validation); floors well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)

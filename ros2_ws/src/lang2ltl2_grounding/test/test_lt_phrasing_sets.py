@@ -20,7 +20,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
-    phrasings_by_author,
+    phrasings_by_prompt_and_author,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
 from lang2ltl2_grounding.core.lt.train import (
@@ -47,7 +47,7 @@ def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None: 
 
 
 def test_the_phrasing_validation_set_covers_every_pattern_in_both_prompts() -> None:
-    groups = phrasings_by_author()
+    groups = phrasings_by_prompt_and_author()
     assert [prompt for prompt, _ in groups] == (["prompt A, pattern definitions"] * 3
                                                 + ["prompt B, formulas and example runs"] * 3)
     for prompt, size in (("prompt A, pattern definitions", 411),

@@ -63,8 +63,9 @@ __all__ = [
     "utterance_split",
 ]
 
-#: Extra training commands written by four authors who saw no file of the project
-#: (``load_training_phrasings``; ``TrainingOptions.phrasings``, ``lt train --no-phrasings``).
+#: Extra training commands written by twelve authors who saw no file of the project, only one
+#: of three specs (``docs/phrasing_prompts/``; ``load_training_phrasings``;
+#: ``TrainingOptions.phrasings``, ``lt train --no-phrasings``).
 TRAINING_PHRASINGS_FILE = (Path(__file__).resolve().parent / "data"
                            / "training_phrasings.csv")
 #: The five seeds of the utterance split.

@@ -58,7 +58,7 @@ __all__ = [
     "evaluate",
     "format_table",
     "load_new_phrasings",
-    "phrasings_by_author",
+    "phrasings_by_prompt_and_author",
     "run_evaluation",
     "validation_compositions",
 ]
@@ -178,7 +178,7 @@ def _phrasing(row: dict[str, str]) -> Example:
                    pattern=row.get("pattern", "").strip() or "unknown", nprops=0)
 
 
-def phrasings_by_author(
+def phrasings_by_prompt_and_author(
     path: Path | str = PHRASING_VALIDATION_FILE,
 ) -> dict[tuple[str, str], list[Example]]:
     """Return the phrasings of ``path`` grouped by its ``prompt`` and ``author`` columns.
@@ -281,7 +281,7 @@ def run_evaluation(
             translator.translate_batch, validation_compositions(utterances.validation)))
         by_author = {key: evaluate(f"phrasing validation, {key[1]} (embedded)",
                                    translator.translate_batch, examples)
-                     for key, examples in phrasings_by_author().items()}
+                     for key, examples in phrasings_by_prompt_and_author().items()}
         results.append(combine("phrasing validation, all authors (embedded)",
                                list(by_author.values())))
         for prompt in dict.fromkeys(prompt for prompt, _ in by_author):
