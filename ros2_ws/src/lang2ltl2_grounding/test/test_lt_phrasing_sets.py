@@ -20,7 +20,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
-    phrasings_by_prompt_and_author,
+    phrasings_by_prompt,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
 from lang2ltl2_grounding.core.lt.train import (
@@ -47,16 +47,15 @@ def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None: 
 
 
 def test_the_phrasing_validation_set_covers_every_pattern_in_both_prompts() -> None:
-    groups = phrasings_by_prompt_and_author()
-    assert [prompt for prompt, _ in groups] == (["prompt A, pattern definitions"] * 3
-                                                + ["prompt B, formulas and example runs"] * 3)
-    for prompt, size in (("prompt A, pattern definitions", 411),
-                         ("prompt B, formulas and example runs", 427)):
-        examples = [e for (of, _), part in groups.items() if of == prompt for e in part]
-        counts = Counter(example.pattern for example in examples)
+    groups = phrasings_by_prompt()
+    sizes = {"prompt A, pattern definitions": 411, "prompt B, formulas and example runs": 427}
+    assert list(groups) == list(sizes)
+    for prompt, authors in groups.items():
+        assert len(authors) == 3, authors.keys()
+        counts = Counter(e.pattern for examples in authors.values() for e in examples)
         assert set(counts) == set(PATTERNS)
-        assert min(counts.values()) >= 20 and sum(counts.values()) == size, (prompt, counts)
-    assert sum(map(len, groups.values())) == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
+        assert min(counts.values()) >= 20 and sum(counts.values()) == sizes[prompt], counts
+    assert sum(sizes.values()) == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
 
 
 def test_no_phrasing_validation_command_is_trained_on() -> None:

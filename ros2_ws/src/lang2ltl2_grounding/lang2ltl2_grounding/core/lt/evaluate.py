@@ -58,7 +58,7 @@ __all__ = [
     "evaluate",
     "format_table",
     "load_new_phrasings",
-    "phrasings_by_prompt_and_author",
+    "phrasings_by_prompt",
     "run_evaluation",
     "validation_compositions",
 ]
@@ -178,18 +178,18 @@ def _phrasing(row: dict[str, str]) -> Example:
                    pattern=row.get("pattern", "").strip() or "unknown", nprops=0)
 
 
-def phrasings_by_prompt_and_author(
+def phrasings_by_prompt(
     path: Path | str = PHRASING_VALIDATION_FILE,
-) -> dict[tuple[str, str], list[Example]]:
-    """Return the phrasings of ``path`` grouped by its ``prompt`` and ``author`` columns.
+) -> dict[str, dict[str, list[Example]]]:
+    """Return the phrasings of ``path`` grouped by its ``prompt``, then its ``author`` column.
 
-    Keys are (prompt, author), in the order of their first rows.
+    Prompts and authors are in the order of their first rows.
     """
-    groups: dict[tuple[str, str], list[Example]] = {}
+    groups: dict[str, dict[str, list[Example]]] = {}
     with Path(path).open(newline="", encoding="utf-8") as handle:
         for row in csv.DictReader(handle):
-            key = (row["prompt"].strip(), row["author"].strip())
-            groups.setdefault(key, []).append(_phrasing(row))
+            authors = groups.setdefault(row["prompt"].strip(), {})
+            authors.setdefault(row["author"].strip(), []).append(_phrasing(row))
     return groups
 
 
@@ -279,13 +279,13 @@ def run_evaluation(
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
             translator.translate_batch, validation_compositions(utterances.validation)))
-        by_author = {key: evaluate(f"phrasing validation, {key[1]} (embedded)",
-                                   translator.translate_batch, examples)
-                     for key, examples in phrasings_by_prompt_and_author().items()}
+        by_prompt = {prompt: [evaluate(f"phrasing validation, {author} (embedded)",
+                                       translator.translate_batch, examples)
+                              for author, examples in authors.items()]
+                     for prompt, authors in phrasings_by_prompt().items()}
         results.append(combine("phrasing validation, all authors (embedded)",
-                               list(by_author.values())))
-        for prompt in dict.fromkeys(prompt for prompt, _ in by_author):
-            parts = [result for (of, _), result in by_author.items() if of == prompt]
+                               [part for parts in by_prompt.values() for part in parts]))
+        for prompt, parts in by_prompt.items():
             results.append(combine(f"phrasing validation, {prompt} (embedded)", parts))
             results.extend(parts)
     if split in ("utterance", "all"):
