@@ -30,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``translate`` and ``lt`` commands to an argparse subparsers object."""
     translate = subparsers.add_parser(
         "translate", help="translate a lifted command to lifted LTL (Spot infix)",
-        description="Translate a lifted command (places replaced by a, b, c, d, h) to LTL.")
+        description="Translate a lifted command (places replaced by a, b, c, d, h; or e, f, "
+                    "g, x, y, z) to LTL.")
     translate.add_argument("lifted_command", nargs="?", default=None,
                            help="e.g. 'go to a and then b, and always avoid c'")
     translate.add_argument("--batch", metavar="FILE", default=None,

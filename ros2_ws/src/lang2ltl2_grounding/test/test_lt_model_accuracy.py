@@ -14,14 +14,16 @@ from __future__ import annotations
 
 import io
 import json
+import random
+import re
 import shutil
 import sys
 from pathlib import Path
 
 import pytest
-from apmdp_planner.core.ltl import are_equivalent
+from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, rename_propositions
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import load_dataset, utterance_split
+from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, load_dataset, tokenize, utterance_split
 from lang2ltl2_grounding.core.lt.evaluate import (
     INDEPENDENT_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
@@ -31,7 +33,12 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     run_evaluation,
 )
 from lang2ltl2_grounding.core.lt.train import default_model_dir
-from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, make_translator
+from lang2ltl2_grounding.core.lt.translator import (
+    COMMAND_SYMBOLS,
+    EmbeddedTranslator,
+    command_symbols,
+    make_translator,
+)
 from lang2ltl2_grounding.core.types import Translation
 
 #: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 146/150
@@ -110,6 +117,38 @@ def test_commands_without_symbols_are_refused(translator: EmbeddedTranslator,
                                               command: str) -> None:
     with pytest.raises(TranslationError, match="empty|no lifted symbol"):
         translator.translate(command)
+
+
+def test_commands_in_other_letters_translate_the_same(translator: EmbeddedTranslator) -> None:
+    """e, f, g, x, y, z name places too: renamed for the model and back, not dropped."""
+    commands = [row.utterance for row in load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)][::3]
+    rng = random.Random(7)
+    renamed, mappings = [], []
+    for command in commands:
+        symbols = command_symbols(tokenize(command))
+        mapping = dict(zip(symbols, rng.sample(COMMAND_SYMBOLS, len(symbols)), strict=True))
+        mappings.append(mapping)
+        renamed.append(re.sub(r"\b[a-z]\b", lambda m, mp=mapping: mp.get(m[0], m[0]), command))
+    originals = translator.translate_batch(commands)
+    others = translator.translate_batch(renamed)
+    assert any(set(m.values()) - set(SYMBOLS) for m in mappings)
+    for command, mapping, original, other in zip(renamed, mappings, originals, others,
+                                                 strict=True):
+        assert isinstance(original, Translation) and isinstance(other, Translation), command
+        assert set(atomic_propositions(other.lifted_ltl)) <= set(mapping.values()), command
+        assert are_equivalent(rename_propositions(original.lifted_ltl, mapping),
+                              other.lifted_ltl), (command, original, other)
+
+
+def test_letters_beyond_five_and_abbreviations(translator: EmbeddedTranslator) -> None:
+    assert are_equivalent(translator.translate("visit a, b, c, d and e").lifted_ltl,
+                          "F a & F b & F c & F d & F e")
+    assert are_equivalent(translator.translate("go to x and then y").lifted_ltl, "F(x & F y)")
+    # "e.g." and "i.e." are words, not the places e and g
+    result = translator.translate("go to a, e.g. the first stop, then b, i.e. the second")
+    assert set(atomic_propositions(result.lifted_ltl)) == {"a", "b"}
+    with pytest.raises(TranslationError, match="names 6 places .*at most 5"):
+        translator.translate("patrol a b c d e f")
 
 
 def test_batch_keeps_order_and_errors(translator: EmbeddedTranslator) -> None:

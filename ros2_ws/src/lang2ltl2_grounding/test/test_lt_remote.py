@@ -173,6 +173,7 @@ def test_parse_answer_rejects_foreign_symbols() -> None:
     assert parse_answer("LTL: `G(a -> F b)`.", "whenever a go to b") == "G(a -> Fb)"
     with pytest.raises(RemoteTranslationError, match="does not mention"):
         parse_answer("F c", "visit a")
+    assert parse_answer("F(x & F e)", "go to x, then e") == "F(x & Fe)"  # other place letters
 
 
 def test_missing_base_url_is_a_clear_error() -> None:

@@ -24,8 +24,8 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import atomic_propositions, normalize
 
 from lang2ltl2_grounding.core.errors import RemoteBackendError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import Example, symbols_in_order
-from lang2ltl2_grounding.core.lt.translator import check_lifted_command
+from lang2ltl2_grounding.core.lt.dataset import Example, tokenize
+from lang2ltl2_grounding.core.lt.translator import check_lifted_command, command_symbols
 from lang2ltl2_grounding.core.remote_http import OpenAICompatibleClient, RemoteOptions
 from lang2ltl2_grounding.core.types import Translation
 
@@ -38,9 +38,9 @@ __all__ = [
 
 SYSTEM_PROMPT = (
     "You translate robot commands into linear temporal logic (LTL). In a lifted command each "
-    "place is replaced by one of the symbols a, b, c, d, h. Answer with exactly one LTL formula "
-    "in Spot infix syntax (operators F G X U W M R ! & | -> <->, parentheses) that uses only the "
-    "symbols of the command, on a single line, with no explanation."
+    "place is replaced by a single letter, usually one of a, b, c, d, h. Answer with exactly "
+    "one LTL formula in Spot infix syntax (operators F G X U W M R ! & | -> <->, parentheses) "
+    "that uses only the symbols of the command, on a single line, with no explanation."
 )
 
 
@@ -84,8 +84,8 @@ def parse_answer(answer: str, command: str) -> str:
         raise RemoteTranslationError(
             f"the remote model's answer {candidate!r} is not a Spot formula: {error}"
         ) from error
-    allowed = set(symbols_in_order(command.lower().split())) | set(
-        symbols_in_order(re.findall(r"[a-z0-9]+", command.lower()))
+    allowed = set(command_symbols(command.lower().split())) | set(
+        command_symbols(tokenize(command))
     )
     extra = sorted(used - allowed)
     if extra:

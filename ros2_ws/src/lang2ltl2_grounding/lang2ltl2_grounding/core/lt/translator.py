@@ -8,16 +8,17 @@ the retrieval-augmented LLM backend of ``remote.py``.
 from __future__ import annotations
 
 import hashlib
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
 import torch
 from apmdp_planner.core.errors import FormulaError
-from apmdp_planner.core.ltl import prefix_to_infix
+from apmdp_planner.core.ltl import prefix_to_infix, rename_propositions
 
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import symbols_in_order, tokenize
+from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, tokenize
 from lang2ltl2_grounding.core.lt.macros import expand
 from lang2ltl2_grounding.core.lt.train import (
     CHECKPOINT_NAME,
@@ -29,12 +30,14 @@ from lang2ltl2_grounding.core.lt.word_vectors import source_vectors
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
+    "COMMAND_SYMBOLS",
     "DEFAULT_BEAM_SIZE",
     "DEFAULT_MIN_CONFIDENCE",
     "MAX_COMMAND_WORDS",
     "EmbeddedTranslator",
     "LiftedTranslator",
     "check_lifted_command",
+    "command_symbols",
     "make_translator",
 ]
 
@@ -48,6 +51,23 @@ DEFAULT_MIN_CONFIDENCE = 0.5
 DEFAULT_BEAM_SIZE = 1
 #: Longer commands are refused: the model never saw one that long.
 MAX_COMMAND_WORDS = 120
+#: The letters a lifted command may name its places with. The model reads Lang2LTL's five,
+#: a b c d h (``dataset.SYMBOLS``: the dataset skips e and i, its prefix notation's
+#: operators); a command that also uses e, f, g or the variable names x, y, z is renamed to
+#: those five for the model, and the formula back. Other single letters are words ("i", texting
+#: "u") or abbreviations.
+COMMAND_SYMBOLS: tuple[str, ...] = ("a", "b", "c", "d", "e", "f", "g", "h", "x", "y", "z")
+#: Abbreviations whose letters would otherwise read as places ("e.g." as the symbols e and g).
+_ABBREVIATIONS = (
+    (re.compile(r"\be\.\s?g\.", re.IGNORECASE), "for example"),
+    (re.compile(r"\bi\.\s?e\.", re.IGNORECASE), "that is"),
+)
+_SYMBOL_LIST = ", ".join(COMMAND_SYMBOLS)
+
+
+def command_symbols(tokens: Sequence[str]) -> list[str]:
+    """Return a tokenized command's place letters, each once, in order of first appearance."""
+    return list(dict.fromkeys(token for token in tokens if token in COMMAND_SYMBOLS))
 
 
 class LiftedTranslator(Protocol):
@@ -69,12 +89,22 @@ def check_lifted_command(lifted_command: object) -> list[str]:
             "the lifted command is empty; give a command whose places are replaced by the "
             "symbols a, b, c, d, h, e.g. 'go to a and then b, and always avoid c'"
         )
-    tokens = tokenize(lifted_command)
-    if not symbols_in_order(tokens):
+    text = lifted_command
+    for pattern, replacement in _ABBREVIATIONS:
+        text = pattern.sub(replacement, text)
+    tokens = tokenize(text)
+    symbols = command_symbols(tokens)
+    if not symbols:
         raise TranslationError(
-            f"the lifted command {lifted_command!r} contains no lifted symbol (a, b, c, d or h); "
+            f"the lifted command {lifted_command!r} contains no lifted symbol ({_SYMBOL_LIST}); "
             "run referring-expression recognition and lifting first, so that each place is "
             "replaced by a symbol, e.g. 'go to a and then b'"
+        )
+    if len(symbols) > len(SYMBOLS):
+        raise TranslationError(
+            f"the lifted command {lifted_command!r} names {len(symbols)} places "
+            f"({', '.join(symbols)}); the model reads at most {len(SYMBOLS)} in one command: "
+            f"split it into commands of at most {len(SYMBOLS)} places each"
         )
     if len(tokens) > MAX_COMMAND_WORDS:
         raise TranslationError(
@@ -82,6 +112,19 @@ def check_lifted_command(lifted_command: object) -> list[str]:
             "split it into shorter commands"
         )
     return tokens
+
+
+def _model_letters(tokens: list[str]) -> tuple[list[str], dict[str, str]]:
+    """Rename letters outside the model's five to free ones of them; return (tokens, inverse).
+
+    Commands in Lang2LTL's letters come back unchanged with an empty inverse (the decoder's own
+    canonical renaming handles them, token for token, as in training).
+    """
+    symbols = command_symbols(tokens)
+    if set(symbols) <= set(SYMBOLS):
+        return tokens, {}
+    mapping = {symbol: SYMBOLS[index] for index, symbol in enumerate(symbols)}
+    return [mapping.get(token, token) for token in tokens], {v: k for k, v in mapping.items()}
 
 
 def _sha256(path: Path) -> str:
@@ -150,9 +193,12 @@ class EmbeddedTranslator:
         return decode_tokens(self.members, self.target_vocabulary, token_lists,
                              beam_size=self.beam_size)
 
-    def _finish(self, command: str, tokens: tuple[str, ...], confidence: float) -> Translation:
+    def _finish(self, command: str, tokens: tuple[str, ...], confidence: float,
+                inverse: dict[str, str]) -> Translation:
         try:
             infix = prefix_to_infix(list(expand(tokens)))
+            if inverse:  # back to the command's own letters (e is an operator in prefix)
+                infix = rename_propositions(infix, inverse)
         except (FormulaError, ValueError) as error:  # cannot happen with the constrained decoder
             raise TranslationError(f"the model produced no valid formula for {command!r}: "
                                    f"{error}") from error
@@ -171,29 +217,30 @@ class EmbeddedTranslator:
         Raises TranslationError for an empty command, one without lifted symbols, or when the
         model's confidence is below ``min_confidence``.
         """
-        tokens = check_lifted_command(lifted_command)
+        tokens, inverse = _model_letters(check_lifted_command(lifted_command))
         (prefix, confidence), = self._decode([tokens])
-        return self._finish(lifted_command, prefix, confidence)
+        return self._finish(lifted_command, prefix, confidence, inverse)
 
     def translate_batch(
         self, lifted_commands: Sequence[str], batch_size: int = 128
     ) -> list[Translation | TranslationError]:
         """Translate many commands, in order; each failure is returned as its TranslationError."""
         results: list[Translation | TranslationError | None] = [None] * len(lifted_commands)
-        valid: list[tuple[int, list[str]]] = []
+        valid: list[tuple[int, list[str], dict[str, str]]] = []
         for index, command in enumerate(lifted_commands):
             try:
-                valid.append((index, check_lifted_command(command)))
+                valid.append((index, *_model_letters(check_lifted_command(command))))
             except TranslationError as error:
                 results[index] = error
         # Sorting by length keeps padding (and so the work of short commands) small.
         valid.sort(key=lambda item: len(item[1]))
         for start in range(0, len(valid), batch_size):
             chunk = valid[start: start + batch_size]
-            decoded = self._decode([tokens for _, tokens in chunk])
-            for (index, _), (prefix, confidence) in zip(chunk, decoded, strict=True):
+            decoded = self._decode([tokens for _, tokens, _ in chunk])
+            for (index, _, inverse), (prefix, confidence) in zip(chunk, decoded, strict=True):
                 try:
-                    results[index] = self._finish(lifted_commands[index], prefix, confidence)
+                    results[index] = self._finish(lifted_commands[index], prefix, confidence,
+                                                  inverse)
                 except TranslationError as error:
                     results[index] = error
         return [r for r in results if r is not None]
