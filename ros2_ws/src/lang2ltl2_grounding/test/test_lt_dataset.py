@@ -71,6 +71,39 @@ def test_tokenize_normalizes() -> None:
     assert symbols_in_order(tokenize("go to c then a, then c")) == ["c", "a"]
 
 
+@pytest.mark.parametrize(("text", "words"), [
+    ("1) go to a 2) go to b 3) go to c", "go to a then go to b then go to c"),
+    ("Step 1: inspect b. Step 2: inspect c.", "inspect b then inspect c"),
+    ("Mission: (1) reach b, (2) reach a", "mission reach b then reach a"),
+    ("1. go to a.\n2. go to b.", "go to a then go to b"),
+    ("visit a at most 2. then b", "visit a at most two then b"),  # counts stay counts
+    ("visit a (2 times), b 3 times", "visit a two times b three times"),
+    ("visit a, e.g. the cafe, i.e. c", "visit a for example the cafe that is c"),
+])
+def test_tokenize_reads_list_numbers_as_order_and_abbreviations_as_words(
+        text: str, words: str) -> None:
+    assert " ".join(tokenize(text)) == words
+
+
+def test_no_training_command_has_list_numbers_or_abbreviations(examples) -> None:  # noqa: ANN001
+    """So the shipped models read such commands as what they were trained on (tokenize's rule
+    is new to them): a training source with one would change the recipe's data."""
+    import random
+
+    from lang2ltl2_grounding.core.lt import dataset
+    from lang2ltl2_grounding.core.lt.templates import generate
+
+    texts = [e.utterance for e in (*examples, *dataset.load_training_phrasings())]
+    texts += [utterance for utterance, _ in generate(random.Random(0), 20_000)]
+    texts += [phrase for pair in dataset._PARAPHRASES for group in pair for phrase in group]
+    texts += [*dataset._PREFIXES, *dataset._SUFFIXES, *dataset.CONJUNCTIONS,
+              *dataset.AVOIDANCE_CLAUSES]
+    for text in texts:
+        lowered = text.lower()
+        assert not dataset._LIST_NUMBER.search(lowered), text
+        assert not any(pattern.search(lowered) for pattern, _ in dataset._ABBREVIATIONS), text
+
+
 def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # noqa: ANN001
     split = utterance_split(examples, 0)
     held_out = [e.utterance for e in (*split.validation, *split.test)]

@@ -68,7 +68,7 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b)):
         assert len(parts) == 3 and sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 100/111, 161/200, 402/411 (prompt A) and 419/427 (prompt B) (lang2ltl2 lt
+    # measured 100/111, 161/200, 403/411 (prompt A) and 421/427 (prompt B) (lang2ltl2 lt
     # eval --split validation); floors well under
     assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
                                                                     compositions.failures)
@@ -105,6 +105,9 @@ def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     ("go to a and then b, and always avoid c", "F(a & F b) & G !c"),
     ("Go to A and then B, and always avoid C.", "F(a & F b) & G !c"),
     ("visit a, only then go to b, and always avoid c", "(!b U a) & F b & G !c"),
+    # numbered steps are an order, not counts (the number words once read as "at least n")
+    ("1) go to a 2) go to b 3) go to c", "F(a & F(b & F c))"),
+    ("Step 1: go to b. Step 2: go to a. Always avoid c.", "F(b & F a) & G !c"),
 ])
 def test_headline_commands(translator: EmbeddedTranslator, command: str, expected: str) -> None:
     result = translator.translate(command)

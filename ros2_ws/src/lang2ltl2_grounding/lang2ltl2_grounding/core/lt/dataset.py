@@ -103,6 +103,21 @@ _CONTRACTIONS = (
     (re.compile(r"'d\b"), " would"),
     (re.compile(r"'s\b"), " is"),
 )
+#: Abbreviations whose letters would read as places ("e.g." as the places e and g).
+_ABBREVIATIONS = (
+    (re.compile(r"\be\.\s?g\.(?!\w)"), " for example "),
+    (re.compile(r"\bi\.\s?e\.(?!\w)"), " that is "),
+)
+#: List numbers: "(1)", "1)" (a count is never written so), "step 3:", and "2." or "2:" opening
+#: a line or a clause. Their number words would read as counts ("1) go to a 2) go to b" came
+#: out as "visit a at least once..."), so ``tokenize`` reads them as the order they give.
+_LIST_NUMBER = re.compile(
+    r"\(\s*\d{1,2}\s*\)"
+    r"|\bstep\s+\d{1,2}\b\s*[:.)-]?"
+    r"|(?<![\w(])\d{1,2}\)"
+    r"|(?:^|(?<=[:;.!?,])|(?<=[:;.!?,]\s))\s*\d{1,2}\s*[.:](?=\s)",
+    re.MULTILINE,
+)
 _WORD = re.compile(r"[a-z0-9]+")
 
 
@@ -149,10 +164,15 @@ def tokenize(utterance: str) -> list[str]:
     """Split a lifted command into lower-case word tokens.
 
     Contractions are expanded ("don't" -> "do not", "cannot" -> "can not"), digits become
-    number words ("3" -> "three"), punctuation is dropped. Lifted symbols stay single tokens.
+    number words ("3" -> "three"), list numbers ("1)", "step 2:") become the order they give
+    (the first is dropped, each later one reads "then"), "e.g." and "i.e." are spelled out,
+    other punctuation is dropped. Lifted symbols stay single tokens. No training command has a
+    list number or one of those abbreviations, so the models read what they were trained on.
     """
     text = utterance.lower().replace("\u2019", "'")
-    for pattern, replacement in _CONTRACTIONS:
+    numbers = iter(range(1_000))
+    text = _LIST_NUMBER.sub(lambda _: " then " if next(numbers) else " ", text)
+    for pattern, replacement in (*_ABBREVIATIONS, *_CONTRACTIONS):
         text = pattern.sub(replacement, text)
     return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
 

@@ -8,7 +8,6 @@ the retrieval-augmented LLM backend of ``remote.py``.
 from __future__ import annotations
 
 import hashlib
-import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -55,13 +54,8 @@ MAX_COMMAND_WORDS = 120
 #: a b c d h (``dataset.SYMBOLS``: the dataset skips e and i, its prefix notation's
 #: operators); a command that also uses e, f, g or the variable names x, y, z is renamed to
 #: those five for the model, and the formula back. Other single letters are words ("i", texting
-#: "u") or abbreviations.
+#: "u"); "e.g." and "i.e." are read as words (``dataset.tokenize``).
 COMMAND_SYMBOLS: tuple[str, ...] = ("a", "b", "c", "d", "e", "f", "g", "h", "x", "y", "z")
-#: Abbreviations whose letters would otherwise read as places ("e.g." as the symbols e and g).
-_ABBREVIATIONS = (
-    (re.compile(r"\be\.\s?g\.", re.IGNORECASE), "for example"),
-    (re.compile(r"\bi\.\s?e\.", re.IGNORECASE), "that is"),
-)
 _SYMBOL_LIST = ", ".join(COMMAND_SYMBOLS)
 
 
@@ -89,10 +83,7 @@ def check_lifted_command(lifted_command: object) -> list[str]:
             "the lifted command is empty; give a command whose places are replaced by the "
             "symbols a, b, c, d, h, e.g. 'go to a and then b, and always avoid c'"
         )
-    text = lifted_command
-    for pattern, replacement in _ABBREVIATIONS:
-        text = pattern.sub(replacement, text)
-    tokens = tokenize(text)
+    tokens = tokenize(lifted_command)
     symbols = command_symbols(tokens)
     if not symbols:
         raise TranslationError(
