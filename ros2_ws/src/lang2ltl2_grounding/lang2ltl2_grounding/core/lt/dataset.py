@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import ast
 import csv
+import itertools
 import os
 import random
 import re
@@ -170,7 +171,7 @@ def tokenize(utterance: str) -> list[str]:
     list number or one of those abbreviations, so the models read what they were trained on.
     """
     text = utterance.lower().replace("\u2019", "'")
-    numbers = iter(range(1_000))
+    numbers = itertools.count()  # the first list number is dropped, each later one is "then"
     text = _LIST_NUMBER.sub(lambda _: " then " if next(numbers) else " ", text)
     for pattern, replacement in (*_ABBREVIATIONS, *_CONTRACTIONS):
         text = pattern.sub(replacement, text)
