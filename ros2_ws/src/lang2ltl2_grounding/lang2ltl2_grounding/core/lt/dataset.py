@@ -27,7 +27,7 @@ import itertools
 import os
 import random
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -178,13 +178,12 @@ def tokenize(utterance: str) -> list[str]:
     return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
 
 
-def symbols_in_order(tokens: Iterable[str]) -> list[str]:
-    """Return the lifted symbols of a token sequence, each once, in order of first appearance."""
-    seen: list[str] = []
-    for token in tokens:
-        if token in SYMBOLS and token not in seen:
-            seen.append(token)
-    return seen
+def symbols_in_order(tokens: Iterable[str], alphabet: Collection[str] = SYMBOLS) -> list[str]:
+    """Return the lifted symbols of a token sequence, each once, in order of first appearance.
+
+    ``alphabet``: the letters that count as symbols (default the model's five, ``SYMBOLS``).
+    """
+    return list(dict.fromkeys(token for token in tokens if token in alphabet))
 
 
 def canonical_symbols(tokens: Sequence[str]) -> dict[str, str]:

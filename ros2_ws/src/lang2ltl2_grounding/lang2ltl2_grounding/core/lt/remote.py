@@ -84,9 +84,7 @@ def parse_answer(answer: str, command: str) -> str:
         raise RemoteTranslationError(
             f"the remote model's answer {candidate!r} is not a Spot formula: {error}"
         ) from error
-    allowed = set(command_symbols(command.lower().split())) | set(
-        command_symbols(tokenize(command))
-    )
+    allowed = set(command_symbols(tokenize(command)))
     extra = sorted(used - allowed)
     if extra:
         raise RemoteTranslationError(

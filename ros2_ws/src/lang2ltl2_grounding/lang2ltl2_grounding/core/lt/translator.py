@@ -17,7 +17,7 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import prefix_to_infix, rename_propositions
 
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, tokenize
+from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, symbols_in_order, tokenize
 from lang2ltl2_grounding.core.lt.macros import expand
 from lang2ltl2_grounding.core.lt.train import (
     CHECKPOINT_NAME,
@@ -61,7 +61,7 @@ _SYMBOL_LIST = ", ".join(COMMAND_SYMBOLS)
 
 def command_symbols(tokens: Sequence[str]) -> list[str]:
     """Return a tokenized command's place letters, each once, in order of first appearance."""
-    return list(dict.fromkeys(token for token in tokens if token in COMMAND_SYMBOLS))
+    return symbols_in_order(tokens, COMMAND_SYMBOLS)
 
 
 class LiftedTranslator(Protocol):
