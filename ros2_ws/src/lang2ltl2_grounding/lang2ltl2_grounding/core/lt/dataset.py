@@ -119,6 +119,8 @@ _LIST_NUMBER = re.compile(
     r"|(?:^|(?<=[:;.!?,])|(?<=[:;.!?,]\s))\s*\d{1,2}\s*[.:](?=\s)",
     re.MULTILINE,
 )
+#: Arrows between places ("a -> b -> c", "a → b") give an order: ``tokenize`` reads each as "then".
+_ARROW = re.compile(r"-+>|=+>|[\u2192\u21d2\u27f6\u27f9\u2794\u279c\u279d\u279e]")
 _WORD = re.compile(r"[a-z0-9]+")
 
 
@@ -166,11 +168,11 @@ def tokenize(utterance: str) -> list[str]:
 
     Contractions are expanded ("don't" -> "do not", "cannot" -> "can not"), digits become
     number words ("3" -> "three"), list numbers ("1)", "step 2:") become the order they give
-    (the first is dropped, each later one reads "then"), "e.g." and "i.e." are spelled out,
-    other punctuation is dropped. Lifted symbols stay single tokens. No training command has a
-    list number or one of those abbreviations, so the models read what they were trained on.
+    (the first is dropped, each later one reads "then"), arrows ("a -> b", "a → b") read
+    "then", "e.g." and "i.e." are spelled out, other punctuation is dropped. Lifted symbols
+    stay single tokens.
     """
-    text = utterance.lower().replace("\u2019", "'")
+    text = _ARROW.sub(" then ", utterance.lower().replace("\u2019", "'"))
     numbers = itertools.count()  # the first list number is dropped, each later one is "then"
     text = _LIST_NUMBER.sub(lambda _: " then " if next(numbers) else " ", text)
     for pattern, replacement in (*_ABBREVIATIONS, *_CONTRACTIONS):
@@ -419,6 +421,16 @@ AVOIDANCE_CLAUSES: tuple[str, ...] = (
     ", steering clear of {}", " and keep away from {}", ", never passing through {}",
 )
 
+#: A global avoidance said before the command it goes with ("avoiding c, go to a then b").
+AVOIDANCE_LEADS: tuple[str, ...] = (
+    "avoiding {}, ", "while avoiding {}, ", "without going to {}, ", "never going to {}, ",
+    "staying away from {}, ", "keeping away from {}, ", "without ever entering {}, ",
+    "never go to {}, and ", "never go to {} and ", "avoid {} and ", "avoid {}, but ",
+    "always avoid {}, and ", "stay away from {} and ", "do not go to {}, but ",
+    "do not enter {}. ", "never enter {}; ", "keep out of {} and ", "steer clear of {}, and ",
+    "never visit {}, but ", "you must avoid {}. ",
+)
+
 
 def _rename(tokens: Sequence[str], mapping: dict[str, str]) -> list[str]:
     return [mapping.get(token, token) for token in tokens]
@@ -513,6 +525,7 @@ def augment(
     templates: int = 0,
     exclude: Iterable[str] = (),
     exclude_formulas: Iterable[tuple[str, int]] = (),
+    avoidance_first: float = 0.0,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return (surface text, prefix tokens) pairs for one training epoch.
 
@@ -528,7 +541,8 @@ def augment(
     whose renamed words (``renamed_utterance``) equal an ``exclude`` utterance's is dropped:
     pass the evaluation commands, and none is ever trained on, however it was made. Generated
     commands of an ``exclude_formulas`` (pattern, size) are not made (pass
-    ``HELD_OUT_FORMULAS`` when training for the formula-holdout split).
+    ``HELD_OUT_FORMULAS`` when training for the formula-holdout split). ``avoidance_first``
+    goes to ``compose``.
     """
     rng = random.Random(seed)
     examples = [mention_ordered(example) for example in examples if is_consistent(example)]
@@ -566,7 +580,8 @@ def augment(
         for _ in range(repeats):
             new_tokens = _paraphrase(tokens, rng, 0.5)
             pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
-    pairs.extend(compose([*examples, *generated], compositions, rng, max_target_length))
+    pairs.extend(compose([*examples, *generated], compositions, rng, max_target_length,
+                         avoidance_first))
     for _, prefix in pairs:
         _check_prefix(prefix)
     if excluded:
@@ -574,18 +589,31 @@ def augment(
     return pairs
 
 
+def _listed(symbols: Sequence[str], rng: random.Random) -> str:
+    """Say a list of symbols: "c", "c and d", "c, d or h"."""
+    if len(symbols) == 1:
+        return symbols[0]
+    return ", ".join(symbols[:-1]) + rng.choice((" and ", " or ", ", and ")) + symbols[-1]
+
+
 def compose(
     examples: Sequence[Example],
     count: int,
     rng: random.Random,
     max_target_length: int = 120,
+    avoidance_first: float = 0.0,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return ``count`` conjunctions of two commands of different patterns over disjoint symbols.
 
     The two commands' symbols are renamed in order of appearance (the second's after the
     first's), each part is paraphrased with probability 0.3, they are joined by one of
-    ``CONJUNCTIONS`` and noised with probability 0.5; the target is ``& first second``.
-    Fewer come back when the examples do not allow that many (after 20 tries per command).
+    ``CONJUNCTIONS`` and noised with probability 0.5; the target is ``& first second``, in
+    the order the parts are said. About a quarter add a global avoidance to a command, half
+    of those as a clause of it (``AVOIDANCE_CLAUSES``); with probability ``avoidance_first``
+    the avoidance is said first instead ("never go to a, and visit b", half of those as
+    ``AVOIDANCE_LEADS``: "avoiding a, visit b"). 0 draws no extra random number, so the
+    compositions are those made before the option existed. Fewer come back when the
+    examples do not allow that many (after 20 tries per command).
     """
     by_pattern: dict[str, list[Example]] = {}
     for example in examples:
@@ -601,6 +629,10 @@ def compose(
             second_pattern = "global_avoidance"  # the most common addition to a robot command
         first = rng.choice(by_pattern[first_pattern])
         second = rng.choice(by_pattern[second_pattern])
+        lead = (avoidance_first > 0 and second.pattern == "global_avoidance"
+                and rng.random() < avoidance_first)
+        if lead:
+            first, second = second, first
         first_count = len(_formula_symbols(first.prefix))
         if first_count + len(_formula_symbols(second.prefix)) > len(SYMBOLS):
             continue
@@ -614,11 +646,13 @@ def compose(
             first_tokens = _paraphrase(first_tokens, rng, 0.5)
         if rng.random() < 0.3:
             second_tokens = _paraphrase(second_tokens, rng, 0.5)
-        if second.pattern == "global_avoidance" and rng.random() < 0.5:
+        if lead and rng.random() < 0.5:
+            # or as a clause before it: "avoiding a, visit b then c"
+            listed = _listed(sorted(_formula_symbols(first_prefix), key=SYMBOLS.index), rng)
+            text = rng.choice(AVOIDANCE_LEADS).format(listed) + " ".join(second_tokens)
+        elif second.pattern == "global_avoidance" and rng.random() < 0.5:
             # an avoidance often comes as a clause of the first command: "..., while avoiding c"
-            avoided = sorted(_formula_symbols(second_prefix), key=SYMBOLS.index)
-            listed = avoided[0] if len(avoided) == 1 else (
-                ", ".join(avoided[:-1]) + rng.choice((" and ", " or ", ", and ")) + avoided[-1])
+            listed = _listed(sorted(_formula_symbols(second_prefix), key=SYMBOLS.index), rng)
             text = " ".join(first_tokens) + rng.choice(AVOIDANCE_CLAUSES).format(listed)
         else:
             text = (" ".join(first_tokens) + rng.choice(CONJUNCTIONS) + " "

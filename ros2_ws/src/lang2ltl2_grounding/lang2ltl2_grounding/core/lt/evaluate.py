@@ -46,6 +46,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
+    "COMPOSITION_VALIDATION_FILE",
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
@@ -78,6 +79,15 @@ INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings
 #: of a four-member variant's) or to a row before them. Never trained on
 #: (``train.evaluated_utterances``).
 PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv")
+#: 119 commands for choosing recipes on what ``PHRASING_VALIDATION_FILE`` lacks (prompt D,
+#: ``docs/phrasing_prompts/prompt_d_avoidance_and_arrows.md``), by two more authors (agents
+#: that saw no file of the project): 80 give a global avoidance together with a task, most of
+#: them the avoidance first ("never enter c. visit a then b"; pattern ``composition``), 39 a
+#: sequenced, ordered or strictly ordered visit written with arrows ("a -> b -> c"), five of
+#: those with an avoidance too. Labelled as (avoided symbols, pattern, symbols, count), the
+#: formula built by ``patterns.pattern_prefix``. Left out: one row whose letters are not the
+#: label's (an article "a"). Never trained on (``train.evaluated_utterances``).
+COMPOSITION_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("composition_validation.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two validation commands scored by ``--split validation``.
@@ -287,6 +297,12 @@ def run_evaluation(
                                [part for parts in by_prompt.values() for part in parts]))
         for prompt, parts in by_prompt.items():
             results.append(combine(f"phrasing validation, {prompt} (embedded)", parts))
+            results.extend(parts)
+        for prompt, authors in phrasings_by_prompt(COMPOSITION_VALIDATION_FILE).items():
+            parts = [evaluate(f"composition validation, {author} (embedded)",
+                              translator.translate_batch, examples)
+                     for author, examples in authors.items()]
+            results.append(combine(f"composition validation, {prompt} (embedded)", parts))
             results.extend(parts)
     if split in ("utterance", "all"):
         assert translator is not None

@@ -37,6 +37,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
 )
 from lang2ltl2_grounding.core.lt.decoding import beam_decode
 from lang2ltl2_grounding.core.lt.evaluate import (
+    COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
@@ -126,18 +127,22 @@ class TrainingOptions:
     #: Add ``dataset.TRAINING_PHRASINGS_FILE``'s commands to the training part (not those of
     #: the split's held-out formulas, nor any equal to an evaluated command).
     phrasings: bool = True
+    #: Share of the compositions' added avoidances said before the command ("avoiding c, go
+    #: to a then b"; ``dataset.compose``); 0: always after it, the recipe before.
+    avoidance_first: float = 0.3
 
 
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
     """Return what training must not see: ``split``'s validation and test commands, the phrasings.
 
-    The three phrasing sets are never trained on; ``augment`` drops every augmented command equal
-    to one of these up to symbol renaming.
+    The phrasing sets and the composition validation set are never trained on; ``augment``
+    drops every augmented command equal to one of these up to symbol renaming.
     """
     return [example.utterance for example in (
         *split.validation, *split.test, *load_new_phrasings(),
         *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE),
-        *load_new_phrasings(PHRASING_VALIDATION_FILE))]
+        *load_new_phrasings(PHRASING_VALIDATION_FILE),
+        *load_new_phrasings(COMPOSITION_VALIDATION_FILE))]
 
 
 def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
@@ -150,7 +155,7 @@ def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
         split.train, seed=options.seed + pool, permutations=options.permutations,
         paraphrases=options.paraphrases, compositions=options.compositions,
         balance_patterns=options.balance_patterns, templates=options.templates,
-        exclude=exclude,
+        exclude=exclude, avoidance_first=options.avoidance_first,
         # the formula-holdout split's test formulas must not come in by the generator
         exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
     )
