@@ -85,10 +85,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     train.add_argument("--no-phrasings", action="store_true",
                        help="leave out core/lt/data/training_phrasings.csv (the commands of "
                             "twelve more authors the shipped models also train on)")
-    train.add_argument("--avoidance-first", type=_share, default=None, metavar="P",
-                       help="share of the compositions' added avoidances said before the "
-                            "command, 'avoiding c, go to a' (default 0.3; 0: the recipe "
-                            "before)")
+    train.add_argument("--avoidance-first", type=_non_negative, default=None, metavar="N",
+                       help="more compositions per augmented copy that say an avoidance "
+                            "before the command, 'avoiding c, go to a' (default 600; 0: the "
+                            "recipe before)")
     train.add_argument("--threads", type=_positive, default=1,
                        help="torch threads per member (1 makes the run reproducible; default "
                             "1)")
@@ -142,16 +142,6 @@ def _whole_number(text: str, least: int) -> int:
     if value < least:
         raise argparse.ArgumentTypeError(
             f"expected a whole number of at least {least}, got {text!r}")
-    return value
-
-
-def _share(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = -1.0
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number from 0 to 1, got {text!r}")
     return value
 
 

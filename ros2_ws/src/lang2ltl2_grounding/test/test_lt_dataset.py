@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import random
+import re
 
 import pytest
 from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, prefix_to_infix
@@ -79,8 +81,11 @@ def test_tokenize_normalizes() -> None:
     ("visit a at most 2. then b", "visit a at most two then b"),  # counts stay counts
     ("visit a (2 times), b 3 times", "visit a two times b three times"),
     ("visit a, e.g. the cafe, i.e. c", "visit a for example the cafe that is c"),
+    ("a -> b => c --> d", "a then b then c then d"),
+    ("route: a \u2192 b \u21d2 c, no shortcuts", "route a then b then c no shortcuts"),
+    ("a - b, x-ray", "a b x ray"),  # a dash alone is no arrow
 ])
-def test_tokenize_reads_list_numbers_as_order_and_abbreviations_as_words(
+def test_tokenize_reads_list_numbers_and_arrows_as_order_abbreviations_as_words(
         text: str, words: str) -> None:
     assert " ".join(tokenize(text)) == words
 
@@ -88,8 +93,6 @@ def test_tokenize_reads_list_numbers_as_order_and_abbreviations_as_words(
 def test_no_training_command_has_list_numbers_or_abbreviations(examples) -> None:  # noqa: ANN001
     """So the shipped models read such commands as what they were trained on (tokenize's rule
     is new to them): a training source with one would change the recipe's data."""
-    import random
-
     from lang2ltl2_grounding.core.lt import dataset
     from lang2ltl2_grounding.core.lt.templates import generate
 
@@ -102,6 +105,30 @@ def test_no_training_command_has_list_numbers_or_abbreviations(examples) -> None
         lowered = text.lower()
         assert not dataset._LIST_NUMBER.search(lowered), text
         assert not any(pattern.search(lowered) for pattern, _ in dataset._ABBREVIATIONS), text
+
+
+def test_compose_can_say_the_avoidance_first(examples) -> None:  # noqa: ANN001
+    from lang2ltl2_grounding.core.lt import dataset
+    from lang2ltl2_grounding.core.lt.dataset import compose
+
+    def avoidance_first(pairs: list[tuple[str, tuple[str, ...]]]) -> list[str]:
+        """The texts whose target is an avoidance and then something else."""
+        formulas = [(text, prefix_to_infix(list(prefix))) for text, prefix in pairs]
+        return [text for text, formula in formulas if formula.startswith("G!")
+                and not re.fullmatch(r"G!\w( & G!\w)*", formula)]
+
+    before = compose(examples, 400, random.Random(5))
+    assert compose(examples, 400, random.Random(5), avoidance_first=0.0) == before
+    always = compose(examples, 400, random.Random(5), avoidance_first=1.0)
+    firsts = avoidance_first(always)
+    assert len(firsts) > 2 * len(avoidance_first(before)) and len(firsts) > 80
+    # the avoided symbol is named first, so it is a after renaming: "avoiding a, visit b then c"
+    assert all(symbols_in_order(tokenize(text))[0] == "a" for text in firsts)
+    assert any(text.startswith(lead.split("{}")[0].strip())
+               for text in firsts for lead in dataset.AVOIDANCE_LEADS)
+    for text, prefix in always:
+        assert set(atomic_propositions(prefix_to_infix(list(prefix)))) == set(
+            symbols_in_order(tokenize(text))), text
 
 
 def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # noqa: ANN001

@@ -25,6 +25,7 @@ from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, rename_p
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, load_dataset, tokenize, utterance_split
 from lang2ltl2_grounding.core.lt.evaluate import (
+    COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     VALIDATION_COMPOSITIONS,
@@ -56,7 +57,8 @@ def translator() -> EmbeddedTranslator:
 def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     rows, compositions, phrasings, prompt_a, *rest = run_evaluation("validation",
                                                                    retrieval=False)
-    by_author_a, prompt_b, by_author_b = rest[:3], rest[3], rest[4:]
+    by_author_a, prompt_b, by_author_b = rest[:3], rest[3], rest[4:7]
+    prompt_d, by_author_d = rest[7], rest[8:]
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS
     assert set(compositions.per_pattern) == {"composition"}
@@ -65,8 +67,11 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     assert (prompt_a.total, prompt_b.total) == (411, 427)
     assert prompt_a.total + prompt_b.total == phrasings.total
     assert prompt_a.correct + prompt_b.correct == phrasings.correct
-    for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b)):
-        assert len(parts) == 3 and sum(part.total for part in parts) == prompt.total
+    assert prompt_d.total == len(load_new_phrasings(COMPOSITION_VALIDATION_FILE)) == 119
+    for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b),
+                          (prompt_d, by_author_d)):
+        assert len(parts) == (2 if prompt is prompt_d else 3)
+        assert sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
     # measured 100/111, 161/200, 403/411 (prompt A) and 421/427 (prompt B) (lang2ltl2 lt
     # eval --split validation); floors well under

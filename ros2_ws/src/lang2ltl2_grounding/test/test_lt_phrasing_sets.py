@@ -9,6 +9,7 @@ the set does not shape the shipped training data at all.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from dataclasses import replace
 
@@ -16,6 +17,7 @@ import pytest
 from apmdp_planner.core.ltl import atomic_propositions
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
 from lang2ltl2_grounding.core.lt.evaluate import (
+    COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
     NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
@@ -30,7 +32,10 @@ from lang2ltl2_grounding.core.lt.train import (
     training_split,
 )
 
-PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE)
+PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
+                  COMPOSITION_VALIDATION_FILE)
+#: What recipes are chosen on: never trained on, not even before training's exclusion.
+VALIDATION_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE)
 
 
 def assert_formulas_use_the_named_symbols(examples: list[lt_dataset.Example]) -> None:
@@ -58,10 +63,28 @@ def test_the_phrasing_validation_set_covers_every_pattern_in_both_prompts() -> N
     assert sum(sizes.values()) == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
 
 
-def test_no_phrasing_validation_command_is_trained_on() -> None:
+def test_the_composition_validation_set_pairs_avoidances_with_tasks_and_has_arrows() -> None:
+    (prompt, authors), = phrasings_by_prompt(COMPOSITION_VALIDATION_FILE).items()
+    assert prompt == "prompt D, avoidance with a task, arrows" and len(authors) == 2
+    examples = load_new_phrasings(COMPOSITION_VALIDATION_FILE)
+    arrows = [e for e in examples if any(sign in e.utterance for sign in ("->", "=>", "\u2192"))]
+    assert len(examples) == 119 and len(arrows) == 39
+    with_task = [e for e in examples if e.pattern == "composition" and e not in arrows]
+    assert len(with_task) == 80
+    said_first = 0
+    for example in with_task:  # "G !c & G !d & (task)": the avoided symbols, then the task
+        avoided = re.match(r"((?:G !\w & )+)\(", example.infix)
+        assert avoided, example
+        first = lt_dataset.symbols_in_order(lt_dataset.tokenize(example.utterance))[0]
+        said_first += first in re.findall(r"G !(\w)", avoided.group(1))
+    assert said_first >= 60  # the authors were asked for at least 30 of 40 each
+
+
+@pytest.mark.parametrize("path", VALIDATION_FILES, ids=lambda path: path.name)
+def test_no_validation_command_is_trained_on(path) -> None:  # noqa: ANN001
     options = TrainingOptions()
     split = training_split(options)  # with the training phrasings, as shipped
-    validation = load_new_phrasings(PHRASING_VALIDATION_FILE)
+    validation = load_new_phrasings(path)
     excluded = {e.utterance for e in validation}
     held_out = [text for text in evaluated_utterances(split) if text not in excluded]
     trained = {lt_dataset.renamed_utterance(example.utterance)
@@ -71,8 +94,8 @@ def test_no_phrasing_validation_command_is_trained_on() -> None:
         for pool in range(options.augmentation_pools):
             pairs = augmented_copy(member_options, split, pool, held_out)
             trained.update(lt_dataset.renamed_utterance(text) for text, _ in pairs)
-    others = {lt_dataset.renamed_utterance(e.utterance) for path in PHRASING_FILES[:2]
-              for e in load_new_phrasings(path)}
+    others = {lt_dataset.renamed_utterance(e.utterance) for other in PHRASING_FILES
+              if other != path for e in load_new_phrasings(other)}
     # A failure here after a change of the augmentation: the exclusion now drops these, so
     # retrain the shipped weights (or leave the rows out of the set).
     assert not [e.utterance for e in validation

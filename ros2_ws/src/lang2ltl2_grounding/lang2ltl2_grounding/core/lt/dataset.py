@@ -525,7 +525,7 @@ def augment(
     templates: int = 0,
     exclude: Iterable[str] = (),
     exclude_formulas: Iterable[tuple[str, int]] = (),
-    avoidance_first: float = 0.0,
+    avoidance_first: int = 0,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return (surface text, prefix tokens) pairs for one training epoch.
 
@@ -542,7 +542,8 @@ def augment(
     pass the evaluation commands, and none is ever trained on, however it was made. Generated
     commands of an ``exclude_formulas`` (pattern, size) are not made (pass
     ``HELD_OUT_FORMULAS`` when training for the formula-holdout split). ``avoidance_first``
-    goes to ``compose``.
+    more compositions (from a random stream of their own, so the rest is as without them)
+    each say a global avoidance before another command ("avoiding c, go to a then b").
     """
     rng = random.Random(seed)
     examples = [mention_ordered(example) for example in examples if is_consistent(example)]
@@ -580,8 +581,11 @@ def augment(
         for _ in range(repeats):
             new_tokens = _paraphrase(tokens, rng, 0.5)
             pairs.append((_noise(" ".join(new_tokens), rng), example.prefix))
-    pairs.extend(compose([*examples, *generated], compositions, rng, max_target_length,
-                         avoidance_first))
+    pairs.extend(compose([*examples, *generated], compositions, rng, max_target_length))
+    if avoidance_first:
+        pairs.extend(compose([*examples, *generated], avoidance_first,
+                             random.Random(seed * 104_729 + 3), max_target_length,
+                             avoidance_share=1.0, avoidance_first=1.0))
     for _, prefix in pairs:
         _check_prefix(prefix)
     if excluded:
@@ -601,6 +605,7 @@ def compose(
     count: int,
     rng: random.Random,
     max_target_length: int = 120,
+    avoidance_share: float = 0.25,
     avoidance_first: float = 0.0,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return ``count`` conjunctions of two commands of different patterns over disjoint symbols.
@@ -608,12 +613,12 @@ def compose(
     The two commands' symbols are renamed in order of appearance (the second's after the
     first's), each part is paraphrased with probability 0.3, they are joined by one of
     ``CONJUNCTIONS`` and noised with probability 0.5; the target is ``& first second``, in
-    the order the parts are said. About a quarter add a global avoidance to a command, half
-    of those as a clause of it (``AVOIDANCE_CLAUSES``); with probability ``avoidance_first``
-    the avoidance is said first instead ("never go to a, and visit b", half of those as
-    ``AVOIDANCE_LEADS``: "avoiding a, visit b"). 0 draws no extra random number, so the
-    compositions are those made before the option existed. Fewer come back when the
-    examples do not allow that many (after 20 tries per command).
+    the order the parts are said. With probability ``avoidance_share`` the second command is
+    a global avoidance, half of those said as a clause of the first (``AVOIDANCE_CLAUSES``);
+    with probability ``avoidance_first`` the avoidance is said first instead ("never go to
+    a, and visit b", half of those as ``AVOIDANCE_LEADS``: "avoiding a, visit b"). 0 draws no
+    extra random number, so the compositions are those made before the option existed.
+    Fewer come back when the examples do not allow that many (after 20 tries per command).
     """
     by_pattern: dict[str, list[Example]] = {}
     for example in examples:
@@ -624,7 +629,7 @@ def compose(
     while len(pairs) < count and attempts < count * 20 and len(patterns) > 1:
         attempts += 1
         first_pattern, second_pattern = rng.sample(patterns, 2)
-        if (rng.random() < 0.25 and first_pattern != "global_avoidance"
+        if (rng.random() < avoidance_share and first_pattern != "global_avoidance"
                 and "global_avoidance" in by_pattern):
             second_pattern = "global_avoidance"  # the most common addition to a robot command
         first = rng.choice(by_pattern[first_pattern])

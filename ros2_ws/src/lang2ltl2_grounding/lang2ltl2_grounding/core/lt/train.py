@@ -127,9 +127,9 @@ class TrainingOptions:
     #: Add ``dataset.TRAINING_PHRASINGS_FILE``'s commands to the training part (not those of
     #: the split's held-out formulas, nor any equal to an evaluated command).
     phrasings: bool = True
-    #: Share of the compositions' added avoidances said before the command ("avoiding c, go
-    #: to a then b"; ``dataset.compose``); 0: always after it, the recipe before.
-    avoidance_first: float = 0.3
+    #: More compositions per augmented copy that say a global avoidance before another
+    #: command ("avoiding c, go to a then b"; ``dataset.augment``); 0: the recipe before.
+    avoidance_first: int = 600
 
 
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
