@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "test"))
 sys.path.insert(0, str(ROOT / "tools"))
 
+from bag_decode import read_bag  # noqa: E402
 from graph_client import TopicRecorder  # noqa: E402
 from graph_fixture import start_graph, stop_graph  # noqa: E402
 
@@ -55,9 +56,14 @@ def main() -> int:
             if time.monotonic() > deadline:
                 raise SystemExit("record: the recorder never subscribed to /nl_command")
             time.sleep(0.1)
-        while listener.node.count_publishers("/plan") < 1 or \
-                listener.node.count_subscribers("/plan") < 2:
-            time.sleep(0.1)
+        # ... and the recorder and this listener to each output (a busy machine matched
+        # /plan before /grounded_ltl once, and the bag lacked the first answer)
+        for topic in TOPICS[1:]:
+            while listener.node.count_publishers(topic) < 1 or \
+                    listener.node.count_subscribers(topic) < 2:
+                if time.monotonic() > deadline:
+                    raise SystemExit(f"record: nothing matched on {topic} in 60 s")
+                time.sleep(0.1)
         time.sleep(1.0)  # let the recorder's subscriptions match every publisher
         for command in commands:
             publisher.publish(String(data=command))
@@ -69,8 +75,17 @@ def main() -> int:
         recorder_process.wait(timeout=30)
         listener.close()
         stop_graph(graph)
-    print(f"bag written to {out}")
-    return recorder_process.returncode
+    if recorder_process.returncode:
+        return recorder_process.returncode
+    counts = {topic: 0 for topic in TOPICS}
+    for topic, _, _ in read_bag(out):
+        counts[topic] += 1
+    if set(counts.values()) != {len(commands)}:
+        print(f"record: the bag has {counts} messages, not {len(commands)} on each topic; "
+              "record again", file=sys.stderr)
+        return 1
+    print(f"bag written to {out}: {len(commands)} messages on each of {', '.join(TOPICS)}")
+    return 0
 
 
 if __name__ == "__main__":

@@ -118,8 +118,8 @@ def test_compose_can_say_the_avoidance_first(examples) -> None:  # noqa: ANN001
                 and not re.fullmatch(r"G!\w( & G!\w)*", formula)]
 
     before = compose(examples, 400, random.Random(5))
-    assert compose(examples, 400, random.Random(5), avoidance_first=0.0) == before
-    always = compose(examples, 400, random.Random(5), avoidance_first=1.0)
+    assert compose(examples, 400, random.Random(5), avoidance_first_share=0.0) == before
+    always = compose(examples, 400, random.Random(5), avoidance_first_share=1.0)
     firsts = avoidance_first(always)
     assert len(firsts) > 2 * len(avoidance_first(before)) and len(firsts) > 80
     # the avoided symbol is named first, so it is a after renaming: "avoiding a, visit b then c"
@@ -129,6 +129,11 @@ def test_compose_can_say_the_avoidance_first(examples) -> None:  # noqa: ANN001
     for text, prefix in always:
         assert set(atomic_propositions(prefix_to_infix(list(prefix)))) == set(
             symbols_in_order(tokenize(text))), text
+    # training's extra compositions (``--avoidance-first N``) leave the rest of a copy as it was
+    plain = augment(examples, seed=3, compositions=100)
+    extra = augment(examples, seed=3, compositions=100, avoidance_first=50)
+    assert extra[:len(plain)] == plain and len(extra) == len(plain) + 50
+    assert len(avoidance_first(extra[len(plain):])) == 50
 
 
 def test_augmentation_is_consistent_and_uses_only_train(examples) -> None:  # noqa: ANN001

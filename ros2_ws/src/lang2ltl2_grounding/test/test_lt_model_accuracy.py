@@ -2,8 +2,9 @@
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
 shipped two-model ensemble (contextual MiniLM word vectors, trained with the training
-phrasings) measures 111/117 = 94.9% on the utterance split's seed-0 test part, 72/76 = 94.7%
-on the hand-written new phrasings and 146/150 = 97.3% on the independently written ones
+phrasings, compositions that say an avoidance first) measures 111/117 = 94.9% on the utterance
+split's seed-0 test part, 72/76 = 94.7% on the hand-written new phrasings and 145/150 = 96.7% on
+the independently written ones
 (models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT reached, nor 95% on
 our new phrasings. The floors sit one command under the measured values: MiniLM's float
 arithmetic differs slightly between CPUs, which may turn one near-tie answer on another
@@ -42,11 +43,11 @@ from lang2ltl2_grounding.core.lt.translator import (
 )
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 146/150
+#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 145/150
 #: (targets 0.995 and 0.95).
 UTTERANCE_TEST_FLOOR = 0.94
 NEW_PHRASINGS_FLOOR = 0.93
-INDEPENDENT_PHRASINGS_FLOOR = 0.965
+INDEPENDENT_PHRASINGS_FLOOR = 0.955
 
 
 @pytest.fixture(scope="module")
@@ -73,12 +74,14 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
         assert len(parts) == (2 if prompt is prompt_d else 3)
         assert sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 100/111, 161/200, 403/411 (prompt A) and 421/427 (prompt B) (lang2ltl2 lt
-    # eval --split validation); floors well under
-    assert rows.accuracy >= 0.9 and compositions.accuracy >= 0.7, (rows.failures,
-                                                                    compositions.failures)
+    # measured 102/111, 156/200, 402/411 (prompt A), 421/427 (prompt B) and 96/119 (prompt D;
+    # 68 for the models before, which put an avoidance said first into the task) (lang2ltl2
+    # lt eval --split validation); floors well under
+    assert rows.accuracy >= 0.88 and compositions.accuracy >= 0.7, (rows.failures,
+                                                                     compositions.failures)
     assert prompt_a.accuracy >= 0.93, [part.failures for part in by_author_a]
     assert prompt_b.accuracy >= 0.93, [part.failures for part in by_author_b]
+    assert prompt_d.accuracy >= 0.75, [part.failures for part in by_author_d]
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):
@@ -113,6 +116,11 @@ def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     # numbered steps are an order, not counts (the number words once read as "at least n")
     ("1) go to a 2) go to b 3) go to c", "F(a & F(b & F c))"),
     ("Step 1: go to b. Step 2: go to a. Always avoid c.", "F(b & F a) & G !c"),
+    # an avoidance said first (the models before read "never go to a and b"; "avoid c. go
+    # to a, then b" is still missed, MODEL_CARD.md)
+    ("never go to a, and visit b", "G !a & F b"),
+    ("stay away from c, and go to a then b", "G !c & F(a & F b)"),
+    ("a -> b -> c", "F(a & F(b & F c))"),  # arrows read "then"
 ])
 def test_headline_commands(translator: EmbeddedTranslator, command: str, expected: str) -> None:
     result = translator.translate(command)

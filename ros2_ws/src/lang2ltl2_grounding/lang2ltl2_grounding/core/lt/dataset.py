@@ -585,7 +585,7 @@ def augment(
     if avoidance_first:
         pairs.extend(compose([*examples, *generated], avoidance_first,
                              random.Random(seed * 104_729 + 3), max_target_length,
-                             avoidance_share=1.0, avoidance_first=1.0))
+                             avoidance_share=1.0, avoidance_first_share=1.0))
     for _, prefix in pairs:
         _check_prefix(prefix)
     if excluded:
@@ -606,7 +606,7 @@ def compose(
     rng: random.Random,
     max_target_length: int = 120,
     avoidance_share: float = 0.25,
-    avoidance_first: float = 0.0,
+    avoidance_first_share: float = 0.0,
 ) -> list[tuple[str, tuple[str, ...]]]:
     """Return ``count`` conjunctions of two commands of different patterns over disjoint symbols.
 
@@ -615,7 +615,7 @@ def compose(
     ``CONJUNCTIONS`` and noised with probability 0.5; the target is ``& first second``, in
     the order the parts are said. With probability ``avoidance_share`` the second command is
     a global avoidance, half of those said as a clause of the first (``AVOIDANCE_CLAUSES``);
-    with probability ``avoidance_first`` the avoidance is said first instead ("never go to
+    with probability ``avoidance_first_share`` the avoidance is said first instead ("never go to
     a, and visit b", half of those as ``AVOIDANCE_LEADS``: "avoiding a, visit b"). 0 draws no
     extra random number, so the compositions are those made before the option existed.
     Fewer come back when the examples do not allow that many (after 20 tries per command).
@@ -634,8 +634,8 @@ def compose(
             second_pattern = "global_avoidance"  # the most common addition to a robot command
         first = rng.choice(by_pattern[first_pattern])
         second = rng.choice(by_pattern[second_pattern])
-        lead = (avoidance_first > 0 and second.pattern == "global_avoidance"
-                and rng.random() < avoidance_first)
+        lead = (avoidance_first_share > 0 and second.pattern == "global_avoidance"
+                and rng.random() < avoidance_first_share)
         if lead:
             first, second = second, first
         first_count = len(_formula_symbols(first.prefix))
