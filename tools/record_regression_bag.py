@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import Counter
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,10 +78,8 @@ def main() -> int:
         stop_graph(graph)
     if recorder_process.returncode:
         return recorder_process.returncode
-    counts = {topic: 0 for topic in TOPICS}
-    for topic, _, _ in read_bag(out):
-        counts[topic] += 1
-    if set(counts.values()) != {len(commands)}:
+    counts = Counter(topic for topic, _, _ in read_bag(out))
+    if any(counts[topic] != len(commands) for topic in TOPICS):
         print(f"record: the bag has {counts} messages, not {len(commands)} on each topic; "
               "record again", file=sys.stderr)
         return 1

@@ -67,7 +67,7 @@ def test_the_composition_validation_set_pairs_avoidances_with_tasks_and_has_arro
     (prompt, authors), = phrasings_by_prompt(COMPOSITION_VALIDATION_FILE).items()
     assert prompt == "prompt D, avoidance with a task, arrows" and len(authors) == 2
     examples = load_new_phrasings(COMPOSITION_VALIDATION_FILE)
-    arrows = [e for e in examples if any(sign in e.utterance for sign in ("->", "=>", "\u2192"))]
+    arrows = [e for e in examples if lt_dataset._ARROW.search(e.utterance)]
     assert len(examples) == 119 and len(arrows) == 39
     with_task = [e for e in examples if e.pattern == "composition" and e not in arrows]
     assert len(with_task) == 80

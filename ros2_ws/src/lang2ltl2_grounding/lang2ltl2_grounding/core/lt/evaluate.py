@@ -203,6 +203,16 @@ def phrasings_by_prompt(
     return groups
 
 
+def _scored_by_author(
+    label: str, path: Path,
+    translate_batch: Callable[[list[str]], list[Translation | TranslationError]],
+) -> dict[str, list[EvaluationResult]]:
+    """Score each author of ``path`` (``phrasings_by_prompt``), grouped by prompt."""
+    return {prompt: [evaluate(f"{label}, {author} (embedded)", translate_batch, examples)
+                     for author, examples in authors.items()]
+            for prompt, authors in phrasings_by_prompt(path).items()}
+
+
 def combine(name: str, results: Sequence[EvaluationResult]) -> EvaluationResult:
     """One result for the union of ``results``' example sets (nothing is translated again).
 
@@ -289,21 +299,17 @@ def run_evaluation(
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
             translator.translate_batch, validation_compositions(utterances.validation)))
-        by_prompt = {prompt: [evaluate(f"phrasing validation, {author} (embedded)",
-                                       translator.translate_batch, examples)
-                              for author, examples in authors.items()]
-                     for prompt, authors in phrasings_by_prompt().items()}
+        phrasings = _scored_by_author("phrasing validation", PHRASING_VALIDATION_FILE,
+                                      translator.translate_batch)
         results.append(combine("phrasing validation, all authors (embedded)",
-                               [part for parts in by_prompt.values() for part in parts]))
-        for prompt, parts in by_prompt.items():
-            results.append(combine(f"phrasing validation, {prompt} (embedded)", parts))
-            results.extend(parts)
-        for prompt, authors in phrasings_by_prompt(COMPOSITION_VALIDATION_FILE).items():
-            parts = [evaluate(f"composition validation, {author} (embedded)",
-                              translator.translate_batch, examples)
-                     for author, examples in authors.items()]
-            results.append(combine(f"composition validation, {prompt} (embedded)", parts))
-            results.extend(parts)
+                               [part for parts in phrasings.values() for part in parts]))
+        compositions = _scored_by_author("composition validation", COMPOSITION_VALIDATION_FILE,
+                                         translator.translate_batch)
+        for label, by_prompt in (("phrasing validation", phrasings),
+                                 ("composition validation", compositions)):
+            for prompt, parts in by_prompt.items():
+                results.append(combine(f"{label}, {prompt} (embedded)", parts))
+                results.extend(parts)
     if split in ("utterance", "all"):
         assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",
