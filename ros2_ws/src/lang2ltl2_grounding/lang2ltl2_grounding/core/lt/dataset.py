@@ -637,8 +637,8 @@ def compose(
     the order the parts are said. With probability ``avoidance_share`` the second command is
     a global avoidance, half of those said as a clause of the first (``AVOIDANCE_CLAUSES``);
     with probability ``avoidance_first_share`` the avoidance is said first instead ("never go to
-    a, and visit b", half of those as ``AVOIDANCE_LEADS``: "avoiding a, visit b", a quarter as a
-    sentence of its own, ``SENTENCE_JOINS``: "never go to a. visit b"). 0 draws no
+    a, and visit b"; a third of those as ``AVOIDANCE_LEADS``, "avoiding a, visit b", a third as a
+    sentence of its own, ``SENTENCE_JOINS``, "never go to a. visit b"). 0 draws no
     extra random number, so the compositions are those made before the option existed.
     Fewer come back when the examples do not allow that many (after 20 tries per command).
     """
@@ -673,12 +673,14 @@ def compose(
             first_tokens = _paraphrase(first_tokens, rng, 0.5)
         if rng.random() < 0.3:
             second_tokens = _paraphrase(second_tokens, rng, 0.5)
-        if lead and rng.random() < 0.5:
-            # or as a clause before it: "avoiding a, visit b then c"
+        # an avoidance said first: a third as a clause before the command ("avoiding a, visit
+        # b then c"), a third as a sentence of its own ("never go to a. visit b then c"), a
+        # third joined by a conjunction like any other part ("never go to a, and visit b")
+        said_as = rng.randrange(3) if lead else None
+        if said_as == 0:
             listed = _listed(sorted(_formula_symbols(first_prefix), key=SYMBOLS.index), rng)
             text = rng.choice(AVOIDANCE_LEADS).format(listed) + " ".join(second_tokens)
-        elif lead and rng.random() < 0.5:
-            # or as a sentence of its own: "never go to a. visit b then c"
+        elif said_as == 1:
             text = " ".join(first_tokens) + rng.choice(SENTENCE_JOINS) + " ".join(second_tokens)
         elif second.pattern == "global_avoidance" and rng.random() < 0.5:
             # an avoidance often comes as a clause of the first command: "..., while avoiding c"
