@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 2155136282
+    nanoseconds: 3935237107
   files:
   - duration:
-      nanoseconds: 2155136282
+      nanoseconds: 3935237107
     message_count: 21
     path: grounding_regression.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797153097516827308
+      nanoseconds_since_epoch: 1797145328360150234
   message_count: 21
   relative_file_paths:
   - grounding_regression.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797153097516827308
+    nanoseconds_since_epoch: 1797145328360150234
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 7

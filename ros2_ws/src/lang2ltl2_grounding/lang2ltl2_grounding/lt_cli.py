@@ -87,7 +87,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             "twelve more authors the shipped models also train on)")
     train.add_argument("--avoidance-first", type=_non_negative, default=None, metavar="N",
                        help="more compositions per augmented copy that say an avoidance "
-                            "before the command, 'avoiding c, go to a' (default 900; 0: the "
+                            "before the command, 'avoiding c, go to a' (default 600; 0: the "
                             "recipe before)")
     train.add_argument("--threads", type=_positive, default=1,
                        help="torch threads per member (1 makes the run reproducible; default "

@@ -74,33 +74,15 @@ def test_tokenize_normalizes() -> None:
 
 
 @pytest.mark.parametrize(("text", "words"), [
-    ("avoid c. go to a, then b", "avoid c . go to a then b"),
-    ("never enter h!  go to a; then b...", "never enter h . go to a . then b"),
-    ("Rules: a?! b", "rules . a . b"),  # a run of breaks is one
-    ("... visit a.", "visit a"),  # none at either end
-])
-def test_tokenize_keeps_sentence_breaks_inside_a_command(text: str, words: str) -> None:
-    assert " ".join(tokenize(text)) == words
-
-
-def test_renamed_utterance_leaves_sentence_breaks_out() -> None:
-    """The splits and the exclusion of evaluated commands are made on this form, so they are
-    those made before tokenize kept sentence breaks."""
-    assert renamed_utterance("avoid c. go to a, then b") == "avoid a go to b then c"
-    assert renamed_utterance("avoid c; go to a then b!") == renamed_utterance(
-        "Avoid c go to a then b")
-
-
-@pytest.mark.parametrize(("text", "words"), [
     ("1) go to a 2) go to b 3) go to c", "go to a then go to b then go to c"),
-    ("Step 1: inspect b. Step 2: inspect c.", "inspect b . then inspect c"),
-    ("Mission: (1) reach b, (2) reach a", "mission . reach b then reach a"),
-    ("1. go to a.\n2. go to b.", "go to a . then go to b"),
-    ("visit a at most 2. then b", "visit a at most two . then b"),  # counts stay counts
+    ("Step 1: inspect b. Step 2: inspect c.", "inspect b then inspect c"),
+    ("Mission: (1) reach b, (2) reach a", "mission reach b then reach a"),
+    ("1. go to a.\n2. go to b.", "go to a then go to b"),
+    ("visit a at most 2. then b", "visit a at most two then b"),  # counts stay counts
     ("visit a (2 times), b 3 times", "visit a two times b three times"),
     ("visit a, e.g. the cafe, i.e. c", "visit a for example the cafe that is c"),
     ("a -> b => c --> d", "a then b then c then d"),
-    ("route: a \u2192 b \u21d2 c, no shortcuts", "route . a then b then c no shortcuts"),
+    ("route: a \u2192 b \u21d2 c, no shortcuts", "route a then b then c no shortcuts"),
     ("a - b, x-ray", "a b x ray"),  # a dash alone is no arrow
 ])
 def test_tokenize_reads_list_numbers_and_arrows_as_order_abbreviations_as_words(
@@ -129,8 +111,6 @@ def test_compose_can_say_the_avoidance_first(examples) -> None:  # noqa: ANN001
     from lang2ltl2_grounding.core.lt import dataset
     from lang2ltl2_grounding.core.lt.dataset import compose
 
-    examples = [e for e in examples if dataset.is_consistent(e)]  # as training takes them
-
     def avoidance_first(pairs: list[tuple[str, tuple[str, ...]]]) -> list[str]:
         """The texts whose target is an avoidance and then something else."""
         formulas = [(text, prefix_to_infix(list(prefix))) for text, prefix in pairs]
@@ -146,17 +126,6 @@ def test_compose_can_say_the_avoidance_first(examples) -> None:  # noqa: ANN001
     assert all(symbols_in_order(tokenize(text))[0] == "a" for text in firsts)
     assert any(text.startswith(lead.split("{}")[0].strip())
                for text in firsts for lead in dataset.AVOIDANCE_LEADS)
-    # some say the avoidance as a sentence of its own, with no joining word: "never go to a. ..."
-    joining_words = {word for joiner in dataset.CONJUNCTIONS for word in tokenize(joiner)}
-
-    def bare_sentence(text: str) -> bool:
-        words = tokenize(text)
-        if dataset.SENTENCE_BREAK not in words:
-            return False
-        return words[words.index(dataset.SENTENCE_BREAK) + 1] not in joining_words
-
-    assert sum(map(bare_sentence, firsts)) > 20
-    assert sum(map(bare_sentence, avoidance_first(before))) == 0
     for text, prefix in always:
         assert set(atomic_propositions(prefix_to_infix(list(prefix)))) == set(
             symbols_in_order(tokenize(text))), text

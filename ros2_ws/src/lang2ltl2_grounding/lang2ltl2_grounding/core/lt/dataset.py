@@ -45,8 +45,6 @@ __all__ = [
     "DATASET_FILE",
     "HELD_OUT_FORMULAS",
     "SEEDS",
-    "SENTENCE_BREAK",
-    "SENTENCE_JOINS",
     "SYMBOLS",
     "TRAINING_PHRASINGS_FILE",
     "Example",
@@ -123,10 +121,7 @@ _LIST_NUMBER = re.compile(
 )
 #: Arrows between places ("a -> b -> c", "a → b") give an order: ``tokenize`` reads each as "then".
 _ARROW = re.compile(r"-+>|=+>|[\u2192\u21d2\u27f6\u27f9\u2794\u279c\u279d\u279e]")
-#: What ``tokenize`` writes for a sentence break inside a command (". ! ? ; :"): "avoid c. go to
-#: a, then b" must not read "avoid c go to a then b", where c could be the first stop.
-SENTENCE_BREAK = "."
-_WORD = re.compile(r"[a-z0-9]+|[.!?;:]")
+_WORD = re.compile(r"[a-z0-9]+")
 
 
 @dataclass(frozen=True)
@@ -174,24 +169,15 @@ def tokenize(utterance: str) -> list[str]:
     Contractions are expanded ("don't" -> "do not", "cannot" -> "can not"), digits become
     number words ("3" -> "three"), list numbers ("1)", "step 2:") become the order they give
     (the first is dropped, each later one reads "then"), arrows ("a -> b", "a → b") read
-    "then", "e.g." and "i.e." are spelled out, a sentence break inside the command (". ! ? ;
-    :", one or more) is one ``SENTENCE_BREAK`` token, other punctuation (commas, a final full
-    stop) is dropped. Lifted symbols stay single tokens.
+    "then", "e.g." and "i.e." are spelled out, other punctuation is dropped. Lifted symbols
+    stay single tokens.
     """
     text = _ARROW.sub(" then ", utterance.lower().replace("\u2019", "'"))
     numbers = itertools.count()  # the first list number is dropped, each later one is "then"
     text = _LIST_NUMBER.sub(lambda _: " then " if next(numbers) else " ", text)
     for pattern, replacement in (*_ABBREVIATIONS, *_CONTRACTIONS):
         text = pattern.sub(replacement, text)
-    tokens: list[str] = []
-    for token in _WORD.findall(text):
-        if token.isalnum():
-            tokens.append(_NUMBER_WORDS.get(token, token))
-        elif tokens and tokens[-1] != SENTENCE_BREAK:
-            tokens.append(SENTENCE_BREAK)
-    if tokens and tokens[-1] == SENTENCE_BREAK:
-        tokens.pop()
-    return tokens
+    return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
 
 
 def symbols_in_order(tokens: Iterable[str], alphabet: Collection[str] = SYMBOLS) -> list[str]:
@@ -274,11 +260,9 @@ def renamed_utterance(utterance: str) -> str:
     """Return the words with symbols renamed by first appearance ("visit b a" -> "visit a b").
 
     The model only ever sees this form, so the splits are made on it: two commands that differ
-    only in their symbols' names are never on both sides of a split. Sentence breaks are left
-    out, so the splits (and what counts as an evaluated command) are those made before
-    ``tokenize`` kept them.
+    only in their symbols' names are never on both sides of a split.
     """
-    tokens = [token for token in tokenize(utterance) if token != SENTENCE_BREAK]
+    tokens = tokenize(utterance)
     mapping = canonical_symbols(tokens)
     return " ".join(mapping.get(token, token) for token in tokens)
 
@@ -424,11 +408,6 @@ CONJUNCTIONS: tuple[str, ...] = (
     ", plus", ". in addition,", ", and at the same time", ", as well as that", "; and",
     ". additionally,", " and meanwhile", ", but also", ". and", ", also", "; meanwhile,",
 )
-
-
-#: Sentence breaks that join an avoidance said first to its task, with no joining word (a full
-#: stop twice as often as the others).
-SENTENCE_JOINS: tuple[str, ...] = (". ", ". ", "; ", "! ", ": ")
 
 
 #: A global avoidance as a clause of another command ("go to a then b, while avoiding c").
@@ -637,8 +616,7 @@ def compose(
     the order the parts are said. With probability ``avoidance_share`` the second command is
     a global avoidance, half of those said as a clause of the first (``AVOIDANCE_CLAUSES``);
     with probability ``avoidance_first_share`` the avoidance is said first instead ("never go to
-    a, and visit b"; a third of those as ``AVOIDANCE_LEADS``, "avoiding a, visit b", a third as a
-    sentence of its own, ``SENTENCE_JOINS``, "never go to a. visit b"). 0 draws no
+    a, and visit b", half of those as ``AVOIDANCE_LEADS``: "avoiding a, visit b"). 0 draws no
     extra random number, so the compositions are those made before the option existed.
     Fewer come back when the examples do not allow that many (after 20 tries per command).
     """
@@ -673,15 +651,10 @@ def compose(
             first_tokens = _paraphrase(first_tokens, rng, 0.5)
         if rng.random() < 0.3:
             second_tokens = _paraphrase(second_tokens, rng, 0.5)
-        # an avoidance said first: a third as a clause before the command ("avoiding a, visit
-        # b then c"), a third as a sentence of its own ("never go to a. visit b then c"), a
-        # third joined by a conjunction like any other part ("never go to a, and visit b")
-        said_as = rng.randrange(3) if lead else None
-        if said_as == 0:
+        if lead and rng.random() < 0.5:
+            # or as a clause before it: "avoiding a, visit b then c"
             listed = _listed(sorted(_formula_symbols(first_prefix), key=SYMBOLS.index), rng)
             text = rng.choice(AVOIDANCE_LEADS).format(listed) + " ".join(second_tokens)
-        elif said_as == 1:
-            text = " ".join(first_tokens) + rng.choice(SENTENCE_JOINS) + " ".join(second_tokens)
         elif second.pattern == "global_avoidance" and rng.random() < 0.5:
             # an avoidance often comes as a clause of the first command: "..., while avoiding c"
             listed = _listed(sorted(_formula_symbols(second_prefix), key=SYMBOLS.index), rng)

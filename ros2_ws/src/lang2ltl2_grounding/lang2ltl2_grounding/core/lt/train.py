@@ -128,8 +128,8 @@ class TrainingOptions:
     #: the split's held-out formulas, nor any equal to an evaluated command).
     phrasings: bool = True
     #: More compositions per augmented copy that say a global avoidance before another
-    #: command ("avoiding c, go to a then b"; ``dataset.augment``); 0: the recipe before them.
-    avoidance_first: int = 900
+    #: command ("avoiding c, go to a then b"; ``dataset.augment``); 0: the recipe before.
+    avoidance_first: int = 600
 
 
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
