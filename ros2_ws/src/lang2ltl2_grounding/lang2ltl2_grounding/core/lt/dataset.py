@@ -59,6 +59,7 @@ __all__ = [
     "load_training_phrasings",
     "mention_ordered",
     "renamed_utterance",
+    "split_first_sentence",
     "symbols_in_order",
     "tokenize",
     "utterance_split",
@@ -122,6 +123,9 @@ _LIST_NUMBER = re.compile(
 #: Arrows between places ("a -> b -> c", "a → b") give an order: ``tokenize`` reads each as "then".
 _ARROW = re.compile(r"-+>|=+>|[\u2192\u21d2\u27f6\u27f9\u2794\u279c\u279d\u279e]")
 _WORD = re.compile(r"[a-z0-9]+")
+#: The end of a sentence inside a command: ". ! ? ;" and a space ("2.5" ends none; ``sentences``
+#: spells out "e.g." and "i.e." first).
+_SENTENCE_END = re.compile(r"[.!?;]+\s+")
 
 
 @dataclass(frozen=True)
@@ -178,6 +182,24 @@ def tokenize(utterance: str) -> list[str]:
     for pattern, replacement in (*_ABBREVIATIONS, *_CONTRACTIONS):
         text = pattern.sub(replacement, text)
     return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
+
+
+def split_first_sentence(utterance: str) -> tuple[str, str] | None:
+    """Split a command after its first sentence: (first sentence, the rest), or None if one.
+
+    "avoid c. go to a, then b" -> ("avoid c", "go to a, then b"); a sentence ends at ". ! ? ;"
+    and a space. Both parts are in lower case and "e.g." and "i.e." are spelled out first, as
+    ``tokenize`` does, so they end no sentence; the rest is kept as written (its list numbers,
+    its own sentence ends).
+    """
+    text = utterance.lower()
+    for pattern, replacement in _ABBREVIATIONS:
+        text = pattern.sub(replacement, text)
+    for end in _SENTENCE_END.finditer(text):
+        first, rest = text[:end.start()].strip(), text[end.end():].strip()
+        if first and rest:
+            return first, rest
+    return None
 
 
 def symbols_in_order(tokens: Iterable[str], alphabet: Collection[str] = SYMBOLS) -> list[str]:

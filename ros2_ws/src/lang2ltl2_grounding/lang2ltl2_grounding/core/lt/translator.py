@@ -14,10 +14,21 @@ from typing import Any, Protocol
 
 import torch
 from apmdp_planner.core.errors import FormulaError
-from apmdp_planner.core.ltl import prefix_to_infix, rename_propositions
+from apmdp_planner.core.ltl import (
+    are_equivalent,
+    atomic_propositions,
+    normalize,
+    prefix_to_infix,
+    rename_propositions,
+)
 
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
-from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, symbols_in_order, tokenize
+from lang2ltl2_grounding.core.lt.dataset import (
+    SYMBOLS,
+    split_first_sentence,
+    symbols_in_order,
+    tokenize,
+)
 from lang2ltl2_grounding.core.lt.macros import expand
 from lang2ltl2_grounding.core.lt.train import (
     CHECKPOINT_NAME,
@@ -118,6 +129,26 @@ def _model_letters(tokens: list[str]) -> tuple[list[str], dict[str, str]]:
     return [mapping.get(token, token) for token in tokens], {v: k for k, v in mapping.items()}
 
 
+def _avoidance_sentence(command: str) -> tuple[str, str] | None:
+    """Return (first sentence, rest) if the first sentence could be an avoidance said apart.
+
+    That is: the command has another sentence after it, and the first one's places are named
+    nowhere in the rest ("avoid c. go to a, then b"; not "go to a. never go to b before a").
+    Whether it is an avoidance is the model's to say (``_is_global_avoidance``).
+    """
+    parts = split_first_sentence(command)
+    if parts is None:
+        return None
+    first, rest = (set(command_symbols(tokenize(part))) for part in parts)
+    return parts if first and rest and not first & rest else None
+
+
+def _is_global_avoidance(formula: str) -> bool:
+    """Whether a formula says only "never any of these places": G !x & G !y ..."""
+    symbols = atomic_propositions(formula)
+    return bool(symbols) and are_equivalent(formula, " & ".join(f"G !{s}" for s in symbols))
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -208,14 +239,44 @@ class EmbeddedTranslator:
         Raises TranslationError for an empty command, one without lifted symbols, or when the
         model's confidence is below ``min_confidence``.
         """
-        tokens, inverse = _model_letters(check_lifted_command(lifted_command))
-        (prefix, confidence), = self._decode([tokens])
-        return self._finish(lifted_command, prefix, confidence, inverse)
+        result, = self.translate_batch([lifted_command])
+        if isinstance(result, TranslationError):
+            raise result
+        return result
 
     def translate_batch(
         self, lifted_commands: Sequence[str], batch_size: int = 128
     ) -> list[Translation | TranslationError]:
-        """Translate many commands, in order; each failure is returned as its TranslationError."""
+        """Translate many commands, in order; each failure is returned as its TranslationError.
+
+        An avoidance said as a sentence of its own before the task ("avoid c. go to a, then
+        b") is translated apart from the rest, and the two formulas are conjoined: the model
+        reads a command without its punctuation, "avoid c go to a then b", and would take c
+        for a stop. That happens only where the first sentence names places the rest does not,
+        and the model reads that sentence alone as a global avoidance (``G !c``); the rest is
+        read the same way in turn, so several such sentences can lead.
+        """
+        results = self._translate_whole(lifted_commands, batch_size)
+        candidates = [(index, parts) for index, (command, result)
+                      in enumerate(zip(lifted_commands, results, strict=True))
+                      if isinstance(result, Translation)
+                      and (parts := _avoidance_sentence(command)) is not None]
+        if not candidates:
+            return results
+        firsts = self._translate_whole([first for _, (first, _) in candidates], batch_size)
+        rests = self.translate_batch([rest for _, (_, rest) in candidates], batch_size)
+        for (index, _), first, rest in zip(candidates, firsts, rests, strict=True):
+            if (isinstance(first, Translation) and isinstance(rest, Translation)
+                    and _is_global_avoidance(first.lifted_ltl)):
+                results[index] = Translation(
+                    lifted_ltl=normalize(f"({first.lifted_ltl}) & ({rest.lifted_ltl})"),
+                    confidence=min(first.confidence, rest.confidence))
+        return results
+
+    def _translate_whole(
+        self, lifted_commands: Sequence[str], batch_size: int
+    ) -> list[Translation | TranslationError]:
+        """Translate each command as one input to the model."""
         results: list[Translation | TranslationError | None] = [None] * len(lifted_commands)
         valid: list[tuple[int, list[str], dict[str, str]]] = []
         for index, command in enumerate(lifted_commands):
