@@ -4,9 +4,11 @@
 Batch size 1: each of the first N commands of the Lang2LTL dataset (default 200) is translated
 alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls on other commands;
 p50/p90/max in milliseconds. Batch: 1,000 dataset commands (cycled) through one
-``translate_batch`` call, wall time in seconds. The contextual word vectors' run-time cache is
-emptied before every timed call, so MiniLM runs on every command as on a new one. torch keeps
-its default thread count unless --threads is given.
+``translate_batch`` call, wall time in seconds. Batch size 1 again over the commands of the
+composition validation set whose first sentence may be read apart from the rest ("avoid c. go
+to a, then b": the first sentence, the rest and the whole command are translated). The
+contextual word vectors' run-time cache is emptied before every timed call, so MiniLM runs on
+every command as on a new one. torch keeps its default thread count unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
     python bench/bench_lt.py --model-dir /tmp/other_model --threads 1 --beam-size 1
@@ -34,7 +36,11 @@ def main() -> None:
     import torch
     from lang2ltl2_grounding.core.errors import ModelFileError
     from lang2ltl2_grounding.core.lt.dataset import load_dataset
-    from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
+    from lang2ltl2_grounding.core.lt.evaluate import (
+        COMPOSITION_VALIDATION_FILE,
+        load_new_phrasings,
+    )
+    from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, avoidance_sentence
     from lang2ltl2_grounding.core.lt.word_vectors import CONTEXTUAL, ContextualWordVectors
 
     if args.threads:
@@ -49,13 +55,22 @@ def main() -> None:
     utterances = [example.utterance for example in load_dataset()]
     for utterance in utterances[-20:]:
         translator.translate(utterance)
-    timings = []
-    for utterance in utterances[: args.commands]:
-        ContextualWordVectors.clear_cache()
-        started = time.perf_counter()
-        translator.translate(utterance)
-        timings.append(1000 * (time.perf_counter() - started))
-    timings.sort()
+
+    def latencies(commands: list[str]) -> str:
+        timings = []
+        for command in commands:
+            ContextualWordVectors.clear_cache()
+            started = time.perf_counter()
+            translator.translate(command)
+            timings.append(1000 * (time.perf_counter() - started))
+        timings.sort()
+        return (f"{len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
+                f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
+
+    single = latencies(utterances[: args.commands])
+    sentences = [row.utterance for row in load_new_phrasings(COMPOSITION_VALIDATION_FILE)
+                 if avoidance_sentence(row.utterance) is not None]
+    apart = latencies(sentences)
     batch = [utterances[i % len(utterances)] for i in range(args.batch)]
     ContextualWordVectors.clear_cache()
     started = time.perf_counter()
@@ -69,8 +84,8 @@ def main() -> None:
     print(f"model {translator.path} ({len(translator.members)} member(s), {parameters:,} "
           f"trained parameters{frozen}, beam size {translator.beam_size}, loaded in "
           f"{load_s:.2f} s), torch threads {torch.get_num_threads()}")
-    print(f"batch size 1, {len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
-          f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
+    print(f"batch size 1, {single}")
+    print(f"batch size 1, a first sentence that may be read apart, {apart}")
     print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")
 
 

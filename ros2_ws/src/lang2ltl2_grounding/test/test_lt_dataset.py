@@ -17,6 +17,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     formula_split,
     load_dataset,
     renamed_utterance,
+    split_first_sentence,
     symbols_in_order,
     tokenize,
     utterance_split,
@@ -71,6 +72,19 @@ def test_tokenize_normalizes() -> None:
     assert tokenize("Don't go to A, visit B 3 times!") == [
         "do", "not", "go", "to", "a", "visit", "b", "three", "times"]
     assert symbols_in_order(tokenize("go to c then a, then c")) == ["c", "a"]
+
+
+@pytest.mark.parametrize(("text", "parts"), [
+    ("avoid c. go to a, then b", ("avoid c", "go to a, then b")),
+    ("Never enter H!  Go to a; then b.", ("never enter h", "go to a; then b.")),
+    ("1. avoid c.\n2. go to a", ("1", "avoid c.\n2. go to a")),  # the rest is kept as written
+    (". avoid c. go to a", (". avoid c", "go to a")),
+    ("go to a, e.g. the cafe. then b", ("go to a,  for example  the cafe", "then b")),
+    ("visit a 2.5 times.", None),
+    ("go to a then b", None),
+])
+def test_split_first_sentence(text: str, parts: tuple[str, str] | None) -> None:
+    assert split_first_sentence(text) == parts
 
 
 @pytest.mark.parametrize(("text", "words"), [

@@ -74,14 +74,15 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
         assert len(parts) == (2 if prompt is prompt_d else 3)
         assert sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 102/111, 156/200, 402/411 (prompt A), 421/427 (prompt B) and 96/119 (prompt D;
-    # 68 for the models before, which put an avoidance said first into the task) (lang2ltl2
-    # lt eval --split validation); floors well under
+    # measured 102/111, 156/200, 402/411 (prompt A), 421/427 (prompt B) and 112/119 (prompt D;
+    # 96 when an avoidance said as a sentence of its own is not read apart from the task, 68
+    # for the models before, which put an avoidance said first into the task) (lang2ltl2 lt
+    # eval --split validation); floors under
     assert rows.accuracy >= 0.88 and compositions.accuracy >= 0.7, (rows.failures,
                                                                      compositions.failures)
     assert prompt_a.accuracy >= 0.93, [part.failures for part in by_author_a]
     assert prompt_b.accuracy >= 0.93, [part.failures for part in by_author_b]
-    assert prompt_d.accuracy >= 0.75, [part.failures for part in by_author_d]
+    assert prompt_d.accuracy >= 0.89, [part.failures for part in by_author_d]
     with pytest.raises(ValueError, match="trained on 'utterance-seed0'"):
         run_evaluation("validation", seed=1)  # this model has seen seed 1's validation rows
     with pytest.raises(ValueError, match="unknown split"):
@@ -116,16 +117,44 @@ def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     # numbered steps are an order, not counts (the number words once read as "at least n")
     ("1) go to a 2) go to b 3) go to c", "F(a & F(b & F c))"),
     ("Step 1: go to b. Step 2: go to a. Always avoid c.", "F(b & F a) & G !c"),
-    # an avoidance said first (the models before read "never go to a and b"; "avoid c. go
-    # to a, then b" is still missed, MODEL_CARD.md)
+    # an avoidance said first (the models before read "never go to a and b"); as a sentence
+    # of its own it is read apart from the task (the model alone read c as a stop)
     ("never go to a, and visit b", "G !a & F b"),
     ("stay away from c, and go to a then b", "G !c & F(a & F b)"),
+    ("avoid c. go to a, then b", "G !c & F(a & F b)"),
+    ("Never enter D! C is off limits. Visit A and B.", "G !d & G !c & F a & F b"),
+    # a first sentence whose place comes back later is no avoidance apart from the task
+    ("go to a. then go to b", "F(a & F b)"),
     ("a -> b -> c", "F(a & F(b & F c))"),  # arrows read "then"
 ])
 def test_headline_commands(translator: EmbeddedTranslator, command: str, expected: str) -> None:
     result = translator.translate(command)
     assert are_equivalent(result.lifted_ltl, expected), result
     assert 0.5 <= result.confidence <= 1.0
+
+
+def test_only_a_first_sentence_of_its_own_places_is_read_apart() -> None:
+    from lang2ltl2_grounding.core.lt import translator as lt_translator
+
+    assert lt_translator.avoidance_sentence("avoid c. go to a, then b") == (
+        "avoid c", "go to a, then b")
+    assert lt_translator.avoidance_sentence("never go to b. go to a, then b") is None
+    assert lt_translator.avoidance_sentence("avoid c and go to a then b") is None
+    assert lt_translator.avoidance_sentence("avoid c. thanks") is None  # no place after it
+    assert lt_translator._is_global_avoidance("G !c & G !d")
+    assert lt_translator._is_global_avoidance("G !(c | d)")
+    assert not lt_translator._is_global_avoidance("G !c & F d")
+    assert not lt_translator._is_global_avoidance("!c U d")
+
+
+def test_a_sentence_read_apart_is_refused_like_any_other(translator: EmbeddedTranslator) -> None:
+    strict = EmbeddedTranslator(min_confidence=0.999999)
+    with pytest.raises(TranslationError, match="uncertain"):
+        strict.translate("avoid c. go to a, then b, but perhaps the other way round first")
+    results = translator.translate_batch(["avoid c. go to a, then b", "", "visit a"])
+    assert isinstance(results[1], TranslationError)
+    assert are_equivalent(results[0].lifted_ltl, "G !c & F(a & F b)")
+    assert are_equivalent(results[2].lifted_ltl, "F a")
 
 
 @pytest.mark.parametrize("command", ["", "   ", "fly to the moon", "hello there, robot"])

@@ -46,6 +46,7 @@ __all__ = [
     "MAX_COMMAND_WORDS",
     "EmbeddedTranslator",
     "LiftedTranslator",
+    "avoidance_sentence",
     "check_lifted_command",
     "command_symbols",
     "make_translator",
@@ -129,7 +130,7 @@ def _model_letters(tokens: list[str]) -> tuple[list[str], dict[str, str]]:
     return [mapping.get(token, token) for token in tokens], {v: k for k, v in mapping.items()}
 
 
-def _avoidance_sentence(command: str) -> tuple[str, str] | None:
+def avoidance_sentence(command: str) -> tuple[str, str] | None:
     """Return (first sentence, rest) if the first sentence could be an avoidance said apart.
 
     That is: the command has another sentence after it, and the first one's places are named
@@ -141,6 +142,16 @@ def _avoidance_sentence(command: str) -> tuple[str, str] | None:
         return None
     first, rest = (set(command_symbols(tokenize(part))) for part in parts)
     return parts if first and rest and not first & rest else None
+
+
+def _leading_sentences(command: str) -> list[tuple[str, str]]:
+    """Each (first sentence, rest) that ``avoidance_sentence`` allows, the rest split again."""
+    chain: list[tuple[str, str]] = []
+    split = avoidance_sentence(command)
+    while split is not None:
+        chain.append(split)
+        split = avoidance_sentence(split[1])
+    return chain
 
 
 def _is_global_avoidance(formula: str) -> bool:
@@ -254,23 +265,32 @@ class EmbeddedTranslator:
         reads a command without its punctuation, "avoid c go to a then b", and would take c
         for a stop. That happens only where the first sentence names places the rest does not,
         and the model reads that sentence alone as a global avoidance (``G !c``); the rest is
-        read the same way in turn, so several such sentences can lead.
+        read the same way in turn, so several such sentences can lead. The whole commands and
+        their pieces go through the model in one pass.
         """
-        results = self._translate_whole(lifted_commands, batch_size)
-        candidates = [(index, parts) for index, (command, result)
-                      in enumerate(zip(lifted_commands, results, strict=True))
-                      if isinstance(result, Translation)
-                      and (parts := _avoidance_sentence(command)) is not None]
-        if not candidates:
-            return results
-        firsts = self._translate_whole([first for _, (first, _) in candidates], batch_size)
-        rests = self.translate_batch([rest for _, (_, rest) in candidates], batch_size)
-        for (index, _), first, rest in zip(candidates, firsts, rests, strict=True):
-            if (isinstance(first, Translation) and isinstance(rest, Translation)
-                    and _is_global_avoidance(first.lifted_ltl)):
+        chains = [_leading_sentences(command) for command in lifted_commands]
+        pieces = [piece for chain in chains for split in chain for piece in split]
+        # one pass of the model over the whole commands and all their pieces
+        translated = self._translate_whole([*lifted_commands, *pieces], batch_size)
+        results, cursor = translated[: len(lifted_commands)], len(lifted_commands)
+        for index, chain in enumerate(chains):
+            readings = translated[cursor: cursor + 2 * len(chain)]
+            cursor += 2 * len(chain)
+            if not isinstance(results[index], Translation):
+                continue
+            avoided: list[Translation] = []
+            task: Translation | None = None
+            for first, rest in zip(readings[::2], readings[1::2], strict=True):
+                if not (isinstance(first, Translation) and isinstance(rest, Translation)
+                        and _is_global_avoidance(first.lifted_ltl)):
+                    break
+                avoided.append(first)
+                task = rest
+            if task is not None:
+                parts = [*avoided, task]
                 results[index] = Translation(
-                    lifted_ltl=normalize(f"({first.lifted_ltl}) & ({rest.lifted_ltl})"),
-                    confidence=min(first.confidence, rest.confidence))
+                    lifted_ltl=normalize(" & ".join(f"({p.lifted_ltl})" for p in parts)),
+                    confidence=min(p.confidence for p in parts))
         return results
 
     def _translate_whole(
