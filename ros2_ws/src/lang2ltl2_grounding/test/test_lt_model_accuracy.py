@@ -151,8 +151,8 @@ def test_a_sentence_read_apart_is_refused_like_any_other(translator: EmbeddedTra
     strict = EmbeddedTranslator(min_confidence=0.999999)
     with pytest.raises(TranslationError, match="uncertain"):
         strict.translate("avoid c. go to a, then b, but perhaps the other way round first")
-    results = translator.translate_batch(["avoid c. go to a, then b", "", "visit a"])
-    assert isinstance(results[1], TranslationError)
+    results = translator.translate_batch(["avoid c. go to a, then b", "", "visit a", None])
+    assert isinstance(results[1], TranslationError) and isinstance(results[3], TranslationError)
     assert are_equivalent(results[0].lifted_ltl, "G !c & F(a & F b)")
     assert are_equivalent(results[2].lifted_ltl, "F a")
 

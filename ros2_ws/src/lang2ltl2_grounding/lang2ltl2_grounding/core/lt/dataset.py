@@ -123,8 +123,8 @@ _LIST_NUMBER = re.compile(
 #: Arrows between places ("a -> b -> c", "a → b") give an order: ``tokenize`` reads each as "then".
 _ARROW = re.compile(r"-+>|=+>|[\u2192\u21d2\u27f6\u27f9\u2794\u279c\u279d\u279e]")
 _WORD = re.compile(r"[a-z0-9]+")
-#: The end of a sentence inside a command: ". ! ? ;" and a space ("2.5" ends none; ``sentences``
-#: spells out "e.g." and "i.e." first).
+#: The end of a sentence inside a command: ". ! ? ;" and a space ("2.5" ends none;
+#: ``split_first_sentence`` spells out "e.g." and "i.e." first).
 _SENTENCE_END = re.compile(r"[.!?;]+\s+")
 
 

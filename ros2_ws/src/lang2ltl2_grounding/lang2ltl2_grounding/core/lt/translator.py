@@ -147,6 +147,8 @@ def avoidance_sentence(command: str) -> tuple[str, str] | None:
 def _leading_sentences(command: str) -> list[tuple[str, str]]:
     """Each (first sentence, rest) that ``avoidance_sentence`` allows, the rest split again."""
     chain: list[tuple[str, str]] = []
+    if not isinstance(command, str):  # check_lifted_command answers it with its error
+        return chain
     split = avoidance_sentence(command)
     while split is not None:
         chain.append(split)
