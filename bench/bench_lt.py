@@ -6,9 +6,10 @@ alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls on o
 p50/p90/max in milliseconds. Batch: 1,000 dataset commands (cycled) through one
 ``translate_batch`` call, wall time in seconds. Batch size 1 again over the commands of the
 composition validation set whose first sentence may be read apart from the rest ("avoid c. go
-to a, then b": the first sentence, the rest and the whole command are translated). The
-contextual word vectors' run-time cache is emptied before every timed call, so MiniLM runs on
-every command as on a new one. torch keeps its default thread count unless --threads is given.
+to a, then b": the first sentence, the rest and the whole command are translated), and over the
+same commands read whole only, as before the reading apart. The contextual word vectors'
+run-time cache is emptied before every timed call, so MiniLM runs on every command as on a new
+one. torch keeps its default thread count unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
     python bench/bench_lt.py --model-dir /tmp/other_model --threads 1 --beam-size 1
@@ -56,12 +57,15 @@ def main() -> None:
     for utterance in utterances[-20:]:
         translator.translate(utterance)
 
-    def latencies(commands: list[str]) -> str:
+    def latencies(commands: list[str], whole_only: bool = False) -> str:
         timings = []
         for command in commands:
             ContextualWordVectors.clear_cache()
             started = time.perf_counter()
-            translator.translate(command)
+            if whole_only:  # the model's one reading, without any sentence read apart
+                translator._translate_whole([command], 1)
+            else:
+                translator.translate(command)
             timings.append(1000 * (time.perf_counter() - started))
         timings.sort()
         return (f"{len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
@@ -71,6 +75,7 @@ def main() -> None:
     sentences = [row.utterance for row in load_new_phrasings(COMPOSITION_VALIDATION_FILE)
                  if avoidance_sentence(row.utterance) is not None]
     apart = latencies(sentences)
+    whole = latencies(sentences, whole_only=True)
     batch = [utterances[i % len(utterances)] for i in range(args.batch)]
     ContextualWordVectors.clear_cache()
     started = time.perf_counter()
@@ -86,6 +91,7 @@ def main() -> None:
           f"{load_s:.2f} s), torch threads {torch.get_num_threads()}")
     print(f"batch size 1, {single}")
     print(f"batch size 1, a first sentence that may be read apart, {apart}")
+    print(f"batch size 1, the same read whole only (as before the reading apart), {whole}")
     print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")
 
 
