@@ -51,6 +51,7 @@ __all__ = [
     "Split",
     "augment",
     "canonical_symbols",
+    "clause_breaks",
     "compose",
     "default_data_dir",
     "formula_split",
@@ -126,6 +127,8 @@ _WORD = re.compile(r"[a-z0-9]+")
 #: The end of a sentence inside a command: ". ! ? ;" and a space ("2.5" ends none;
 #: ``split_first_sentence`` spells out "e.g." and "i.e." first).
 _SENTENCE_END = re.compile(r"[.!?;]+\s+")
+#: A break between clauses: a comma or a sentence end, and a space (``clause_breaks``).
+_CLAUSE_BREAK = re.compile(r"[,.!?;]+\s+")
 
 
 @dataclass(frozen=True)
@@ -184,6 +187,21 @@ def tokenize(utterance: str) -> list[str]:
     return [_NUMBER_WORDS.get(token, token) for token in _WORD.findall(text)]
 
 
+def _cut_text(utterance: str) -> str:
+    """The command as the cutting functions read it: lower case, "e.g." and "i.e." spelled out."""
+    text = utterance.lower()
+    for pattern, replacement in _ABBREVIATIONS:
+        text = pattern.sub(replacement, text)
+    return text
+
+
+def _cuts(utterance: str, breaks: re.Pattern[str]) -> list[tuple[str, str]]:
+    text = _cut_text(utterance)
+    cuts = ((text[:end.start()].strip(), text[end.end():].strip())
+            for end in breaks.finditer(text))
+    return [(first, rest) for first, rest in cuts if first and rest]
+
+
 def split_first_sentence(utterance: str) -> tuple[str, str] | None:
     """Split a command after its first sentence: (first sentence, the rest), or None if one.
 
@@ -192,14 +210,17 @@ def split_first_sentence(utterance: str) -> tuple[str, str] | None:
     ``tokenize`` does, so they end no sentence; the rest is kept as written (its list numbers,
     its own sentence ends).
     """
-    text = utterance.lower()
-    for pattern, replacement in _ABBREVIATIONS:
-        text = pattern.sub(replacement, text)
-    for end in _SENTENCE_END.finditer(text):
-        first, rest = text[:end.start()].strip(), text[end.end():].strip()
-        if first and rest:
-            return first, rest
-    return None
+    cuts = _cuts(utterance, _SENTENCE_END)
+    return cuts[0] if cuts else None
+
+
+def clause_breaks(utterance: str) -> list[tuple[str, str]]:
+    """Every cut of a command in two at a clause break (a comma or a sentence end, and a space).
+
+    "go to a, then b, and avoid c" -> [("go to a", "then b, and avoid c"), ("go to a, then b",
+    "and avoid c")], left to right; lower case and abbreviations as ``split_first_sentence``.
+    """
+    return _cuts(utterance, _CLAUSE_BREAK)
 
 
 def symbols_in_order(tokens: Iterable[str], alphabet: Collection[str] = SYMBOLS) -> list[str]:

@@ -8,6 +8,7 @@ the retrieval-augmented LLM backend of ``remote.py``.
 from __future__ import annotations
 
 import hashlib
+import operator
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -17,6 +18,7 @@ from apmdp_planner.core.errors import FormulaError
 from apmdp_planner.core.ltl import (
     are_equivalent,
     atomic_propositions,
+    conjuncts,
     normalize,
     prefix_to_infix,
     rename_propositions,
@@ -25,6 +27,7 @@ from apmdp_planner.core.ltl import (
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import (
     SYMBOLS,
+    clause_breaks,
     split_first_sentence,
     symbols_in_order,
     tokenize,
@@ -49,7 +52,9 @@ __all__ = [
     "avoidance_sentence",
     "check_lifted_command",
     "command_symbols",
+    "conjunct_cuts",
     "make_translator",
+    "separable_cut",
 ]
 
 #: Below this mean token probability a translation is refused (TranslationError). Right answers
@@ -69,6 +74,11 @@ MAX_COMMAND_WORDS = 120
 #: "u"); "e.g." and "i.e." are read as words (``dataset.tokenize``).
 COMMAND_SYMBOLS: tuple[str, ...] = ("a", "b", "c", "d", "e", "f", "g", "h", "x", "y", "z")
 _SYMBOL_LIST = ", ".join(COMMAND_SYMBOLS)
+#: Words that say nothing by themselves: a clause of only these and places ("and from b", "as
+#: well as b", "but not b") leans on the one before it and is never read alone.
+_FUNCTION_WORDS = frozenset(
+    "and or nor but also too either neither as well from to into in at by of the with plus "
+    "then not".split())
 
 
 def command_symbols(tokens: Sequence[str]) -> list[str]:
@@ -160,6 +170,57 @@ def _is_global_avoidance(formula: str) -> bool:
     """Whether a formula says only "never any of these places": G !x & G !y ..."""
     symbols = atomic_propositions(formula)
     return bool(symbols) and are_equivalent(formula, " & ".join(f"G !{s}" for s in symbols))
+
+
+def _says_something(tokens: Sequence[str]) -> bool:
+    symbols = set(COMMAND_SYMBOLS)
+    return any(token not in symbols and token not in _FUNCTION_WORDS for token in tokens)
+
+
+def conjunct_cuts(command: str) -> list[tuple[str, str, frozenset[str], frozenset[str]]]:
+    """Each cut at a clause break whose two sides could be two conjuncts said one after another.
+
+    (left, right, left's places, right's places), left to right: each side names places, the
+    other side none of them, and each says something by itself; the right side continues no
+    list of places ("a, b and c": "b and c ...", "and b ...") and offers no alternative ("or
+    ..."). "go to a, then b, and always avoid c" has two: after "a" and after "b"; which of them
+    splits the command is the model's reading to say (``separable_cut``).
+    """
+    cuts = []
+    for left, right in clause_breaks(command):
+        left_tokens, right_tokens = tokenize(left), tokenize(right)
+        left_symbols = frozenset(command_symbols(left_tokens))
+        right_symbols = frozenset(command_symbols(right_tokens))
+        if not left_symbols or not right_symbols or left_symbols & right_symbols:
+            continue
+        head = right_tokens[:2]
+        if (head[0] in COMMAND_SYMBOLS or head[0] in ("or", "nor")
+                or (head[0] == "and" and head[1:] and head[1] in COMMAND_SYMBOLS)):
+            continue
+        if _says_something(left_tokens) and _says_something(right_tokens):
+            cuts.append((left, right, left_symbols, right_symbols))
+    return cuts
+
+
+def separable_cut(command: str, formula: str) -> tuple[str, str] | None:
+    """The first of ``conjunct_cuts`` along which the formula falls apart, or None.
+
+    The formula falls apart along a cut if each of its top-level conjuncts names only places of
+    one side, and each side has one: "go to a, then b, and always avoid c" read as
+    ``F(a & Fb) & G !c`` falls apart after "b", not after "a".
+    """
+    parts = [set(atomic_propositions(part)) for part in conjuncts(formula)]
+    for left, right, left_symbols, right_symbols in conjunct_cuts(command):
+        on_left = [symbols <= left_symbols for symbols in parts]
+        on_right = [symbols <= right_symbols for symbols in parts]
+        if all(map(operator.or_, on_left, on_right)) and any(on_left) and any(on_right):
+            return left, right
+    return None
+
+
+def _conjoin(parts: Sequence[Translation]) -> Translation:
+    return Translation(lifted_ltl=normalize(" & ".join(f"({p.lifted_ltl})" for p in parts)),
+                       confidence=min(p.confidence for p in parts))
 
 
 def _sha256(path: Path) -> str:
@@ -262,6 +323,35 @@ class EmbeddedTranslator:
     ) -> list[Translation | TranslationError]:
         """Translate many commands, in order; each failure is returned as its TranslationError.
 
+        Two readings go beyond the model's reading of the whole command:
+
+        * an avoidance said as a sentence of its own before the task ("avoid c. go to a, then
+          b") is translated apart from the rest (``_read_sentences``);
+        * a command the model reads as a conjunction of what two clauses say ("go to a three
+          times, and never go to b": the formula falls apart along the comma,
+          ``separable_cut``) has each clause translated alone, as a command of its own, and
+          the two formulas conjoined: the model reads a short command better than a long one.
+          The clauses are cut again the same way, so three or more conjuncts work.
+        """
+        results = self._read_sentences(lifted_commands, batch_size)
+        cuts: dict[int, tuple[str, str]] = {}
+        for index, (command, result) in enumerate(zip(lifted_commands, results, strict=True)):
+            if isinstance(result, Translation):
+                cut = separable_cut(command, result.lifted_ltl)
+                if cut is not None:
+                    cuts[index] = cut
+        if cuts:  # each clause has fewer places than its command: this recursion ends
+            readings = self.translate_batch([c for cut in cuts.values() for c in cut], batch_size)
+            for index, left, right in zip(cuts, readings[::2], readings[1::2], strict=True):
+                if isinstance(left, Translation) and isinstance(right, Translation):
+                    results[index] = _conjoin([left, right])
+        return results
+
+    def _read_sentences(
+        self, lifted_commands: Sequence[str], batch_size: int
+    ) -> list[Translation | TranslationError]:
+        """Translate each command whole, or with its leading avoidance sentences read apart.
+
         An avoidance said as a sentence of its own before the task ("avoid c. go to a, then
         b") is translated apart from the rest, and the two formulas are conjoined: the model
         reads a command without its punctuation, "avoid c go to a then b", and would take c
@@ -289,10 +379,7 @@ class EmbeddedTranslator:
                 avoided.append(first)
                 task = rest
             if task is not None:
-                parts = [*avoided, task]
-                results[index] = Translation(
-                    lifted_ltl=normalize(" & ".join(f"({p.lifted_ltl})" for p in parts)),
-                    confidence=min(p.confidence for p in parts))
+                results[index] = _conjoin([*avoided, task])
         return results
 
     def _translate_whole(
