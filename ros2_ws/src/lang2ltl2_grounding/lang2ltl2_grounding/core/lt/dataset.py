@@ -188,7 +188,7 @@ def tokenize(utterance: str) -> list[str]:
 
 
 def _cut_text(utterance: str) -> str:
-    """The command as the cutting functions read it: lower case, "e.g." and "i.e." spelled out."""
+    """Return the command as the cuts read it: lower case, "e.g." and "i.e." spelled out."""
     text = utterance.lower()
     for pattern, replacement in _ABBREVIATIONS:
         text = pattern.sub(replacement, text)

@@ -203,7 +203,7 @@ def conjunct_cuts(command: str) -> list[tuple[str, str, frozenset[str], frozense
 
 
 def separable_cut(command: str, formula: str) -> tuple[str, str] | None:
-    """The first of ``conjunct_cuts`` along which the formula falls apart, or None.
+    """Return the first of ``conjunct_cuts`` along which the formula falls apart, or None.
 
     The formula falls apart along a cut if each of its top-level conjuncts names only places of
     one side, and each side has one: "go to a, then b, and always avoid c" read as
