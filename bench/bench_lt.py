@@ -5,11 +5,12 @@ Batch size 1: each of the first N commands of the Lang2LTL dataset (default 200)
 alone with ``EmbeddedTranslator.translate``, after 20 untimed warm-up calls on other commands;
 p50/p90/max in milliseconds. Batch: 1,000 dataset commands (cycled) through one
 ``translate_batch`` call, wall time in seconds. Batch size 1 again over the commands of the
-composition validation set whose first sentence may be read apart from the rest ("avoid c. go
-to a, then b": the first sentence, the rest and the whole command are translated), and over the
-same commands read whole only, as before the reading apart. The contextual word vectors'
-run-time cache is emptied before every timed call, so MiniLM runs on every command as on a new
-one. torch keeps its default thread count unless --threads is given.
+composition validation set that have a piece to read apart (a first sentence, "avoid c. go to
+a, then b", or a clause, "go to a, then b, and always avoid c"; ``translator.READINGS``), read
+as the translator reads them, and read whole only by a second translator made with
+``reading="whole"``. The contextual word vectors' run-time cache is emptied before every timed
+call, so MiniLM runs on every command as on a new one. torch keeps its default thread count
+unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
     python bench/bench_lt.py --model-dir /tmp/other_model --threads 1 --beam-size 1
@@ -41,7 +42,11 @@ def main() -> None:
         COMPOSITION_VALIDATION_FILE,
         load_new_phrasings,
     )
-    from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator, avoidance_sentence
+    from lang2ltl2_grounding.core.lt.translator import (
+        EmbeddedTranslator,
+        avoidance_sentence,
+        conjunct_cuts,
+    )
     from lang2ltl2_grounding.core.lt.word_vectors import CONTEXTUAL, ContextualWordVectors
 
     if args.threads:
@@ -50,6 +55,7 @@ def main() -> None:
     try:
         options = {} if args.beam_size is None else {"beam_size": args.beam_size}
         translator = EmbeddedTranslator(args.model_dir, **options)
+        whole_reader = EmbeddedTranslator(args.model_dir, reading="whole", **options)
     except (ModelFileError, ValueError) as error:  # missing weights, --beam-size 0
         raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
@@ -57,25 +63,22 @@ def main() -> None:
     for utterance in utterances[-20:]:
         translator.translate(utterance)
 
-    def latencies(commands: list[str], whole_only: bool = False) -> str:
+    def latencies(commands: list[str], reader: EmbeddedTranslator = translator) -> str:
         timings = []
         for command in commands:
             ContextualWordVectors.clear_cache()
             started = time.perf_counter()
-            if whole_only:  # the model's one reading, without any sentence read apart
-                translator._translate_whole([command], 1)
-            else:
-                translator.translate(command)
+            reader.translate(command)
             timings.append(1000 * (time.perf_counter() - started))
         timings.sort()
         return (f"{len(timings)} commands: p50 {statistics.median(timings):.1f} ms, "
                 f"p90 {timings[int(0.9 * (len(timings) - 1))]:.1f} ms, max {timings[-1]:.1f} ms")
 
     single = latencies(utterances[: args.commands])
-    sentences = [row.utterance for row in load_new_phrasings(COMPOSITION_VALIDATION_FILE)
-                 if avoidance_sentence(row.utterance) is not None]
-    apart = latencies(sentences)
-    whole = latencies(sentences, whole_only=True)
+    pieces = [row.utterance for row in load_new_phrasings(COMPOSITION_VALIDATION_FILE)
+              if avoidance_sentence(row.utterance) is not None or conjunct_cuts(row.utterance)]
+    apart = latencies(pieces)
+    whole = latencies(pieces, whole_reader)
     batch = [utterances[i % len(utterances)] for i in range(args.batch)]
     ContextualWordVectors.clear_cache()
     started = time.perf_counter()
@@ -90,8 +93,8 @@ def main() -> None:
           f"trained parameters{frozen}, beam size {translator.beam_size}, loaded in "
           f"{load_s:.2f} s), torch threads {torch.get_num_threads()}")
     print(f"batch size 1, {single}")
-    print(f"batch size 1, a first sentence that may be read apart, {apart}")
-    print(f"batch size 1, the same read whole only (as before the reading apart), {whole}")
+    print(f"batch size 1, commands with a sentence or clause to read apart, {apart}")
+    print(f"batch size 1, the same read whole only (reading 'whole'), {whole}")
     print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")
 
 

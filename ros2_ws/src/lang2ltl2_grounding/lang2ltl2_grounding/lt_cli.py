@@ -6,7 +6,8 @@
                                             line out, in order, with lifted_ltl or error
     lang2ltl2 lt train [--out DIR] [--epochs N] [--split utterance|formula|both]
                        [--split-seed N]
-    lang2ltl2 lt eval [--split utterance|formula|new|all] [--seed N --model-dir DIR]
+    lang2ltl2 lt eval [--split utterance|formula|new|validation|all] [--seed N --model-dir DIR]
+                      [--reading whole|sentences|clauses]
 
 Exit status: 0 success; 1 the (single) command could not be translated; 2 bad usage, an
 unreadable batch file, or unusable model files. A batch run exits 0 once every line has its
@@ -115,6 +116,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     evaluate.add_argument("--member", type=int, default=None, metavar="I",
                           help="score only ensemble member I (0-based) of each checkpoint "
                                "(default: the whole ensemble)")
+    evaluate.add_argument("--reading", default="clauses",
+                          help="how much of a command is read apart: whole (the model alone), "
+                               "sentences (and an avoidance sentence before the task), clauses "
+                               "(and the clauses of a conjunction; default)")
     evaluate.set_defaults(func=_run_eval)
 
 
@@ -240,7 +245,8 @@ def _run_eval(args: argparse.Namespace) -> int:
 
     try:
         results = run_evaluation(args.split, args.model_dir, retrieval=not args.no_retrieval,
-                                 seed=args.seed, beam_size=args.beam_size, member=args.member)
+                                 seed=args.seed, beam_size=args.beam_size, member=args.member,
+                                 reading=args.reading)
     except (GroundingError, FileNotFoundError, ValueError) as error:
         print(f"lang2ltl2 lt eval: {error}", file=sys.stderr)
         return 2

@@ -13,6 +13,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     SEEDS,
     SYMBOLS,
     augment,
+    clause_breaks,
     default_data_dir,
     formula_split,
     load_dataset,
@@ -85,6 +86,16 @@ def test_tokenize_normalizes() -> None:
 ])
 def test_split_first_sentence(text: str, parts: tuple[str, str] | None) -> None:
     assert split_first_sentence(text) == parts
+
+
+def test_clause_breaks_cut_at_every_comma_and_sentence_end() -> None:
+    assert clause_breaks("Go to a, then b, and always avoid c.") == [
+        ("go to a", "then b, and always avoid c."), ("go to a, then b", "and always avoid c.")]
+    assert clause_breaks("avoid c. go to a; e.g. the cafe") == [  # "e.g." ends nothing
+        ("avoid c", "go to a;  for example  the cafe"),
+        ("avoid c. go to a", "for example  the cafe")]
+    assert clause_breaks("visit a 2.5 times,") == []  # no space after: no break
+    assert clause_breaks("go to a then b") == []
 
 
 @pytest.mark.parametrize(("text", "words"), [

@@ -33,6 +33,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     evaluate,
     load_new_phrasings,
     run_evaluation,
+    split_compositions,
 )
 from lang2ltl2_grounding.core.lt.train import default_model_dir
 from lang2ltl2_grounding.core.lt.translator import (
@@ -48,6 +49,8 @@ from lang2ltl2_grounding.core.types import Translation
 UTTERANCE_TEST_FLOOR = 0.94
 NEW_PHRASINGS_FLOOR = 0.93
 INDEPENDENT_PHRASINGS_FLOOR = 0.955
+#: One command under the measured 179/200 of conjunctions of two test commands.
+TEST_COMPOSITIONS_FLOOR = 0.89
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +81,7 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     # 96 when an avoidance said as a sentence of its own is not read apart from the task, 68
     # for the models before, which put an avoidance said first into the task) (lang2ltl2 lt
     # eval --split validation); floors under
-    assert rows.accuracy >= 0.88 and compositions.accuracy >= 0.7, (rows.failures,
+    assert rows.accuracy >= 0.88 and compositions.accuracy >= 0.8, (rows.failures,
                                                                      compositions.failures)
     assert prompt_a.accuracy >= 0.93, [part.failures for part in by_author_a]
     assert prompt_b.accuracy >= 0.93, [part.failures for part in by_author_b]
@@ -94,6 +97,17 @@ def test_utterance_split_seed0_test_accuracy(translator: EmbeddedTranslator) -> 
     result = evaluate("utterance seed 0 test", translator.translate_batch, test)
     assert result.total == len(test) > 100
     assert result.accuracy >= UTTERANCE_TEST_FLOOR, result.failures
+
+
+def test_utterance_split_seed0_test_compositions_accuracy(
+        translator: EmbeddedTranslator) -> None:
+    """Measured 179/200 (171 with each command read whole or only its avoidance sentences
+    apart: ``lang2ltl2 lt eval --split utterance --reading sentences``)."""
+    compositions = split_compositions(utterance_split(load_dataset(), 0).test)
+    result = evaluate("utterance seed 0 test compositions", translator.translate_batch,
+                      compositions)
+    assert result.total == VALIDATION_COMPOSITIONS
+    assert result.accuracy >= TEST_COMPOSITIONS_FLOOR, result.failures
 
 
 def test_new_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
@@ -126,6 +140,12 @@ def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     # a first sentence whose place comes back later is no avoidance apart from the task
     ("go to a. then go to b", "F(a & F b)"),
     ("a -> b -> c", "F(a & F(b & F c))"),  # arrows read "then"
+    # a conjunction of clauses has each clause read alone (whole, the model read "G !c & G !a")
+    ("without ever touching c, visit a", "G !c & F a"),
+    # a clause that says nothing by itself is not read alone ("and from b" would read "F b")
+    ("stay away from a, and from b", "G !a & G !b"),
+    ("avoid a, as well as b", "G !a & G !b"),
+    ("keep out of d, b and a forever", "G !d & G !b & G !a"),  # a list goes on after a comma
 ])
 def test_headline_commands(translator: EmbeddedTranslator, command: str, expected: str) -> None:
     result = translator.translate(command)
@@ -155,6 +175,33 @@ def test_a_sentence_read_apart_is_refused_like_any_other(translator: EmbeddedTra
     assert isinstance(results[1], TranslationError) and isinstance(results[3], TranslationError)
     assert are_equivalent(results[0].lifted_ltl, "G !c & F(a & F b)")
     assert are_equivalent(results[2].lifted_ltl, "F a")
+
+
+def test_only_a_cut_the_model_reads_as_a_conjunction_splits_a_command() -> None:
+    from lang2ltl2_grounding.core.lt import translator as lt_translator
+
+    command = "go to a, then b, and always avoid c"
+    assert [cut[:2] for cut in lt_translator.conjunct_cuts(command)] == [
+        ("go to a", "then b, and always avoid c"), ("go to a, then b", "and always avoid c")]
+    assert lt_translator.separable_cut(command, "F(a & F b) & G !c") == (
+        "go to a, then b", "and always avoid c")
+    assert lt_translator.separable_cut(command, "F(a & F(b & F c))") is None
+    assert lt_translator.separable_cut(command, "F a & F b & G !c") == (
+        "go to a", "then b, and always avoid c")  # the first cut that fits
+    # no cut: shared places, a list going on, an alternative, a clause without a word of its own
+    for command in ("go to a, then a again", "visit a, b and c", "avoid a, and b too",
+                    "avoid a, or b", "visit a, and from b", "visit a. b"):
+        assert lt_translator.conjunct_cuts(command) == [], command
+
+
+def test_the_reading_can_be_narrowed_for_ablations() -> None:
+    whole = EmbeddedTranslator(reading="whole")
+    sentences = EmbeddedTranslator(reading="sentences")
+    command = "without ever touching c, visit a"
+    assert are_equivalent(sentences.translate(command).lifted_ltl,
+                          whole.translate(command).lifted_ltl)
+    with pytest.raises(ValueError, match="unknown reading 'all'; use one of whole, sentences"):
+        EmbeddedTranslator(reading="all")
 
 
 @pytest.mark.parametrize("command", ["", "   ", "fly to the moon", "hello there, robot"])

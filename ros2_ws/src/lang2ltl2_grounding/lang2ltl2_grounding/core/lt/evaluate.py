@@ -3,7 +3,8 @@
 Splits (``lang2ltl2 lt eval --split ...``):
 
 * ``utterance``: the test part of the utterance split, seed 0, with the shipped model (trained on
-  that split's train part).
+  that split's train part), and ``VALIDATION_COMPOSITIONS`` conjunctions of two of its commands
+  (as for ``validation``).
 * ``formula``: the formula-holdout test part with the formula-holdout model (trained on that
   split's train part only), next to the retrieval baseline (nearest training command's formula,
   symbols substituted).
@@ -61,7 +62,7 @@ __all__ = [
     "load_new_phrasings",
     "phrasings_by_prompt",
     "run_evaluation",
-    "validation_compositions",
+    "split_compositions",
 ]
 
 NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.csv"
@@ -90,7 +91,8 @@ PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv
 COMPOSITION_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("composition_validation.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
-#: Conjunctions of two validation commands scored by ``--split validation``.
+#: Conjunctions of two commands of the validation (or test) part that ``--split
+#: validation`` (``utterance``) scores.
 VALIDATION_COMPOSITIONS = 200
 #: What ``run_evaluation`` (``lang2ltl2 lt eval --split``) can score.
 SPLITS = ("utterance", "formula", "new", "validation", "all")
@@ -168,13 +170,13 @@ def evaluate(
     return result
 
 
-def validation_compositions(validation: Sequence[Example],
-                            count: int = VALIDATION_COMPOSITIONS) -> list[Example]:
-    """``count`` conjunctions of two validation commands (``dataset.compose``, seed 0)."""
-    rows = [mention_ordered(e) for e in validation if is_consistent(e)]
+def split_compositions(rows: Sequence[Example],
+                       count: int = VALIDATION_COMPOSITIONS) -> list[Example]:
+    """``count`` conjunctions of two commands of a split's part (``dataset.compose``, seed 0)."""
+    consistent = [mention_ordered(e) for e in rows if is_consistent(e)]
     return [Example(utterance=text, prefix=prefix, infix=prefix_to_infix(list(prefix)),
                     pattern="composition", nprops=0)
-            for text, prefix in compose(rows, count, random.Random(0))]
+            for text, prefix in compose(consistent, count, random.Random(0))]
 
 
 def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:
@@ -264,13 +266,14 @@ def run_evaluation(
     seed: int = 0,
     beam_size: int = 1,
     member: int | None = None,
+    reading: str = "clauses",
 ) -> list[EvaluationResult]:
     """Evaluate on ``utterance``, ``formula``, ``new``, ``all`` (those three) or ``validation``.
 
     ``seed`` picks the utterance split; the model in ``model_dir`` must have been trained on
     that split's train part (its checkpoint says so), else ValueError: any other model has
-    seen part of that test (or validation) set. ``beam_size`` and ``member`` go to
-    ``EmbeddedTranslator``.
+    seen part of that test (or validation) set. ``beam_size``, ``member`` and ``reading``
+    go to ``EmbeddedTranslator``.
     """
     from lang2ltl2_grounding.core.lt.translator import EmbeddedTranslator
 
@@ -279,7 +282,8 @@ def run_evaluation(
     examples = load_dataset()
     results = []
     needs_main = split in ("utterance", "new", "validation", "all")
-    translator = (EmbeddedTranslator(model_dir, beam_size=beam_size, member=member)
+    translator = (EmbeddedTranslator(model_dir, beam_size=beam_size, member=member,
+                                     reading=reading)
                   if needs_main else None)
     utterances = utterance_split(examples, seed)
     if split in ("utterance", "validation", "all"):
@@ -298,7 +302,7 @@ def run_evaluation(
                                 translator.translate_batch, utterances.validation))
         results.append(evaluate(
             f"utterance split seed {seed} validation compositions (embedded)",
-            translator.translate_batch, validation_compositions(utterances.validation)))
+            translator.translate_batch, split_compositions(utterances.validation)))
         phrasings = _scored_by_author("phrasing validation", PHRASING_VALIDATION_FILE,
                                       translator.translate_batch)
         results.append(combine("phrasing validation, all authors (embedded)",
@@ -314,6 +318,9 @@ def run_evaluation(
         assert translator is not None
         results.append(evaluate(f"utterance split seed {seed} test (embedded)",
                                 translator.translate_batch, utterances.test))
+        results.append(evaluate(f"utterance split seed {seed} test compositions (embedded)",
+                                translator.translate_batch,
+                                split_compositions(utterances.test)))
         if retrieval:
             from lang2ltl2_grounding.core.lt.retrieval import RetrievalTranslator
 
@@ -323,7 +330,7 @@ def run_evaluation(
     if split in ("formula", "all"):
         holdout = formula_split(examples)
         formula_model = EmbeddedTranslator(model_dir, checkpoint_name=FORMULA_CHECKPOINT_NAME,
-                                           beam_size=beam_size, member=member)
+                                           beam_size=beam_size, member=member, reading=reading)
         results.append(evaluate("formula holdout test (embedded)",
                                 formula_model.translate_batch, holdout.test))
         if retrieval:

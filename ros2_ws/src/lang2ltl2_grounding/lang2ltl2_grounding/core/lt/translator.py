@@ -47,6 +47,7 @@ __all__ = [
     "DEFAULT_BEAM_SIZE",
     "DEFAULT_MIN_CONFIDENCE",
     "MAX_COMMAND_WORDS",
+    "READINGS",
     "EmbeddedTranslator",
     "LiftedTranslator",
     "avoidance_sentence",
@@ -65,6 +66,12 @@ DEFAULT_MIN_CONFIDENCE = 0.5
 #: Beams of the constrained search (1: greedy; wider beams changed no validation answer of the
 #: shipped ensemble, see MODEL_CARD.md, and cost time).
 DEFAULT_BEAM_SIZE = 1
+#: How much of a command ``EmbeddedTranslator`` reads apart, each level adding to the one before:
+#: ``whole`` (the model's one reading of the whole command), ``sentences`` (and an avoidance
+#: said as a sentence of its own before the task) and ``clauses`` (and each clause of a command
+#: the model reads as a conjunction of two clauses; the default). For ablations
+#: (``lang2ltl2 lt eval --reading``).
+READINGS: tuple[str, ...] = ("whole", "sentences", "clauses")
 #: Longer commands are refused: the model never saw one that long.
 MAX_COMMAND_WORDS = 120
 #: The letters a lifted command may name its places with. The model reads Lang2LTL's five,
@@ -237,12 +244,17 @@ class EmbeddedTranslator:
         checkpoint_name: str = CHECKPOINT_NAME,
         beam_size: int = DEFAULT_BEAM_SIZE,
         member: int | None = None,
+        reading: str = READINGS[-1],
     ) -> None:
         """Load and verify the weights; raise ModelFileError naming the file if unusable.
 
         ``member`` keeps only that (0-based) model of an ensemble checkpoint (to score the
-        members one by one); ValueError if there is no such member or ``beam_size`` < 1.
+        members one by one); ``reading`` is one of ``READINGS``. ValueError if there is no such
+        member or reading, or ``beam_size`` < 1.
         """
+        if reading not in READINGS:
+            raise ValueError(f"unknown reading {reading!r}; use one of {', '.join(READINGS)}")
+        self.reading = reading
         folder = Path(model_dir) if model_dir is not None else default_model_dir()
         path = folder / checkpoint_name
         checksum_path = path.with_name(path.name + ".sha256")
@@ -323,7 +335,8 @@ class EmbeddedTranslator:
     ) -> list[Translation | TranslationError]:
         """Translate many commands, in order; each failure is returned as its TranslationError.
 
-        Two readings go beyond the model's reading of the whole command:
+        Two readings go beyond the model's reading of the whole command (``READINGS``: the
+        ``reading`` given to the constructor can turn them off):
 
         * an avoidance said as a sentence of its own before the task ("avoid c. go to a, then
           b") is translated apart from the rest (``_read_sentences``);
@@ -333,7 +346,11 @@ class EmbeddedTranslator:
           the two formulas conjoined: the model reads a short command better than a long one.
           The clauses are cut again the same way, so three or more conjuncts work.
         """
+        if self.reading == "whole":
+            return self._translate_whole(lifted_commands, batch_size)
         results = self._read_sentences(lifted_commands, batch_size)
+        if self.reading == "sentences":
+            return results
         cuts: dict[int, tuple[str, str]] = {}
         for index, (command, result) in enumerate(zip(lifted_commands, results, strict=True)):
             if isinstance(result, Translation):
