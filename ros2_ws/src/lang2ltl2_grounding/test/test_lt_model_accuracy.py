@@ -194,6 +194,16 @@ def test_only_a_cut_the_model_reads_as_a_conjunction_splits_a_command() -> None:
         assert lt_translator.conjunct_cuts(command) == [], command
 
 
+def test_one_command_and_a_batch_are_read_alike(translator: EmbeddedTranslator) -> None:
+    """One command has its clauses translated in the same pass; a batch, in a second pass."""
+    command = "without ever touching c, visit a"
+    alone, = translator.translate_batch([command])
+    first, other, again = translator.translate_batch([command, "visit b", command])
+    assert are_equivalent(alone.lifted_ltl, "G !c & F a")
+    assert are_equivalent(first.lifted_ltl, alone.lifted_ltl) and again == first
+    assert are_equivalent(other.lifted_ltl, "F b")
+
+
 def test_the_reading_can_be_narrowed_for_ablations() -> None:
     whole = EmbeddedTranslator(reading="whole")
     sentences = EmbeddedTranslator(reading="sentences")

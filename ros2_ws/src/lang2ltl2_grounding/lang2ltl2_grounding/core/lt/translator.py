@@ -348,9 +348,35 @@ class EmbeddedTranslator:
         """
         if self.reading == "whole":
             return self._translate_whole(lifted_commands, batch_size)
-        results = self._read_sentences(lifted_commands, batch_size)
         if self.reading == "sentences":
-            return results
+            return self._read_sentences(lifted_commands, batch_size)
+        known: dict[str, Translation | TranslationError] = {}
+        if len(lifted_commands) == 1 and isinstance(lifted_commands[0], str):
+            # One command (the lt node's case): its clauses go through the model in the same
+            # pass, cheaper than a second pass if it is cut. For many commands that would
+            # translate many clauses no answer needs.
+            command = lifted_commands[0]
+            texts = list(dict.fromkeys(
+                [command, *(piece for cut in conjunct_cuts(command) for piece in cut[:2])]))
+            known = dict(zip(texts, self._read_sentences(texts, batch_size), strict=True))
+        return self._read_clauses(lifted_commands, batch_size, known)
+
+    def _read_clauses(
+        self, lifted_commands: Sequence[str], batch_size: int,
+        known: dict[str, Translation | TranslationError],
+    ) -> list[Translation | TranslationError]:
+        """Translate each command, cut into clauses where the model reads it so.
+
+        ``known`` holds ``_read_sentences`` readings already made (commands and clauses), and
+        gets those of the clauses cut here.
+        """
+        def is_known(command: object) -> bool:
+            return isinstance(command, str) and command in known
+
+        fresh = iter(self._read_sentences(
+            [command for command in lifted_commands if not is_known(command)], batch_size))
+        results = [known[command] if is_known(command) else next(fresh)
+                   for command in lifted_commands]
         cuts: dict[int, tuple[str, str]] = {}
         for index, (command, result) in enumerate(zip(lifted_commands, results, strict=True)):
             if isinstance(result, Translation):
@@ -358,7 +384,8 @@ class EmbeddedTranslator:
                 if cut is not None:
                     cuts[index] = cut
         if cuts:  # each clause has fewer places than its command: this recursion ends
-            readings = self.translate_batch([c for cut in cuts.values() for c in cut], batch_size)
+            clauses = [clause for cut in cuts.values() for clause in cut]
+            readings = self._read_clauses(clauses, batch_size, known)
             for index, left, right in zip(cuts, readings[::2], readings[1::2], strict=True):
                 if isinstance(left, Translation) and isinstance(right, Translation):
                     results[index] = _conjoin([left, right])
@@ -402,14 +429,21 @@ class EmbeddedTranslator:
     def _translate_whole(
         self, lifted_commands: Sequence[str], batch_size: int
     ) -> list[Translation | TranslationError]:
-        """Translate each command as one input to the model."""
+        """Translate each command as one input to the model (a command given twice, once)."""
         results: list[Translation | TranslationError | None] = [None] * len(lifted_commands)
         valid: list[tuple[int, list[str], dict[str, str]]] = []
+        first: dict[str, int] = {}  # command -> the index it is translated at
+        copies: list[tuple[int, int]] = []
         for index, command in enumerate(lifted_commands):
+            if isinstance(command, str) and command in first:
+                copies.append((index, first[command]))
+                continue
             try:
                 valid.append((index, *_model_letters(check_lifted_command(command))))
             except TranslationError as error:
                 results[index] = error
+            if isinstance(command, str):
+                first[command] = index
         # Sorting by length keeps padding (and so the work of short commands) small.
         valid.sort(key=lambda item: len(item[1]))
         for start in range(0, len(valid), batch_size):
@@ -421,6 +455,8 @@ class EmbeddedTranslator:
                                                   inverse)
                 except TranslationError as error:
                     results[index] = error
+        for index, original in copies:
+            results[index] = results[original]
         return [r for r in results if r is not None]
 
 
