@@ -10,11 +10,13 @@ Usage (after `source env.sh`): python tools/record_regression_bag.py [--name gro
 from __future__ import annotations
 
 import argparse
+import re
 import shutil
 import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections import Counter
 from pathlib import Path
@@ -47,7 +49,9 @@ def main() -> int:
     if out.exists():
         shutil.rmtree(out)
     graph = start_graph(Path(tempfile.mkdtemp(prefix="record_logs_")))
-    recorder_process = subprocess.Popen(["ros2", "bag", "record", "-o", str(out), *TOPICS])
+    recorder_process = subprocess.Popen(["ros2", "bag", "record", "-o", str(out), *TOPICS],
+                                        stderr=subprocess.PIPE, text=True)
+    matched = _watch_matches(recorder_process)
     listener = TopicRecorder({"/grounded_ltl": GroundedLTL, "/plan": Plan})
     try:
         publisher = listener.node.create_publisher(String, "/nl_command", COMMAND_QOS)
@@ -65,7 +69,15 @@ def main() -> int:
                 if time.monotonic() > deadline:
                     raise SystemExit(f"record: nothing matched on {topic} in 60 s")
                 time.sleep(0.1)
-        time.sleep(1.0)  # let the recorder's subscriptions match every publisher
+        # The counts above are the listener's view: the planner subscribes to /grounded_ltl
+        # too, and a publisher may match the recorder seconds later (a recording lost the
+        # first /plan messages so). Our recorder says when each subscription matched.
+        while not matched.issuperset(TOPICS) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if not matched.issuperset(TOPICS):
+            print(f"record: the recorder reported no match on {sorted(set(TOPICS) - matched)} "
+                  "(a recorder that does not say so?); going on", file=sys.stderr)
+        time.sleep(0.5)  # the publishers' side of the match
         for command in commands:
             publisher.publish(String(data=command))
             plan = listener.wait_for("/plan", lambda m, c=command: m.command == c, 120)
@@ -85,6 +97,25 @@ def main() -> int:
         return 1
     print(f"bag written to {out}: {len(commands)} messages on each of {', '.join(TOPICS)}")
     return 0
+
+
+def _watch_matches(process: subprocess.Popen[str]) -> set[str]:
+    """Pass the recorder's log through; return the set of topics it has said matched."""
+    matched: set[str] = set()
+
+    def read() -> None:
+        assert process.stderr is not None
+        for line in process.stderr:
+            sys.stderr.write(line)
+            found = _MATCHED.search(line)
+            if found:
+                matched.add(found[1])
+
+    threading.Thread(target=read, daemon=True).start()
+    return matched
+
+
+_MATCHED = re.compile(r"Matched topic '([^']+)'")
 
 
 if __name__ == "__main__":

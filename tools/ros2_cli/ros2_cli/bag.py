@@ -243,9 +243,27 @@ class _Recorder:
 
         self.callbacks[topic] = (message_class, on_message)
         self.qos[topic] = qos
-        self.subscriptions[topic] = self.node.create_subscription(
-            message_class, topic, on_message, qos, raw=True)
+        self.subscriptions[topic] = self._create_subscription(topic, qos)
         _log('rosbag2_recorder', f"Subscribed to topic '{topic}'")
+
+    def _create_subscription(self, topic: str, qos: Any) -> Any:
+        """Subscribe with the topic's callback; say when a publisher matches.
+
+        A message published before the recorder's subscription matched its publisher is not
+        recorded (nothing is kept for a volatile reader), so whoever drives the recording can
+        wait for the "Matched topic" line of each topic before publishing.
+        """
+        from rclpy.event_handler import SubscriptionEventCallbacks
+
+        def on_matched(status: Any) -> None:
+            if status.current_count_change > 0:
+                _log('rosbag2_recorder', f"Matched topic '{topic}' "
+                     f"({status.current_count} publisher(s))")
+
+        message_class, on_message = self.callbacks[topic]
+        return self.node.create_subscription(
+            message_class, topic, on_message, qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(matched=on_matched))
 
     def connection_for(self, topic: str) -> Any:
         """Return the bag connection of ``topic``, added at its first message.
@@ -283,10 +301,8 @@ class _Recorder:
             if ros_session.qos_key(wanted) == ros_session.qos_key(self.qos[topic]):
                 continue
             self.node.destroy_subscription(subscription)
-            message_class, on_message = self.callbacks[topic]
             self.qos[topic] = wanted
-            self.subscriptions[topic] = self.node.create_subscription(
-                message_class, topic, on_message, wanted, raw=True)
+            self.subscriptions[topic] = self._create_subscription(topic, wanted)
 
     def limit_reached(self) -> bool:
         maximum = self.args.max_messages

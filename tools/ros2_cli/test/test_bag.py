@@ -127,6 +127,8 @@ def _record(source: RosHarness, publishers: dict, sent: dict[str, list], bag: Pa
             recorder.communicate(timeout=10)
     assert recorder.returncode == 0, errors
     assert f"Recording stopped: {total} messages in '{bag}'" in errors
+    for topic in (COMMAND_TOPIC, GROUNDED_TOPIC, MAP_TOPIC):  # what a driver can wait for
+        assert f"Matched topic '{topic}' (1 publisher(s))" in errors
     assert (bag / 'metadata.yaml').is_file()
     assert list(bag.glob('*.mcap'))
 
