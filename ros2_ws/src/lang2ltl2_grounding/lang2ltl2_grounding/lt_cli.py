@@ -162,8 +162,11 @@ def _answer(command: str, result: Any) -> dict[str, Any]:
     from lang2ltl2_grounding.core.types import Translation
 
     if isinstance(result, Translation):
-        return {"lifted_command": command, "lifted_ltl": result.lifted_ltl,
-                "confidence": result.confidence}
+        answer = {"lifted_command": command, "lifted_ltl": result.lifted_ltl,
+                  "confidence": result.confidence}
+        if result.parts:  # read in pieces: which
+            answer["parts"] = list(result.parts)
+        return answer
     return {"lifted_command": command, "error": str(result)}
 
 

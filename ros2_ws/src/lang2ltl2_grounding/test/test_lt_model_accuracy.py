@@ -204,6 +204,14 @@ def test_one_command_and_a_batch_are_read_alike(translator: EmbeddedTranslator) 
     assert are_equivalent(other.lifted_ltl, "F b")
 
 
+def test_a_translation_names_the_pieces_it_was_read_in(translator: EmbeddedTranslator) -> None:
+    assert translator.translate("go to a, then b").parts == ()  # read whole
+    assert translator.translate("visit a three times, never go to b, and always avoid c").parts \
+        == ("visit a three times", "never go to b", "and always avoid c")
+    assert translator.translate("Never enter D! C is off limits. Visit A and B.").parts == (
+        "never enter d", "c is off limits", "visit a and b.")
+
+
 def test_the_reading_can_be_narrowed_for_ablations() -> None:
     whole = EmbeddedTranslator(reading="whole")
     sentences = EmbeddedTranslator(reading="sentences")
@@ -289,6 +297,7 @@ def test_cli_single_and_batch(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert lt_cli.main(["translate", "go to a and then b, and always avoid c", "--json"]) == 0
     answer = json.loads(capsys.readouterr().out)
     assert are_equivalent(answer["lifted_ltl"], "F(a & F b) & G !c")
+    assert answer["parts"] == ["go to a and then b", "and always avoid c"]  # read clause by clause
     batch = tmp_path / "commands.txt"
     batch.write_text("visit a\n\nalways avoid b\ngibberish\n", encoding="utf-8")
     assert lt_cli.main(["translate", "--batch", str(batch)]) == 0

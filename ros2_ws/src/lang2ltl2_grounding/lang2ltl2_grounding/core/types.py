@@ -48,6 +48,9 @@ class Translation:
     lifted_ltl: str
     #: In [0, 1]; the embedded model reports its mean token probability.
     confidence: float = 1.0
+    #: The pieces of the command translated one by one and conjoined (its clauses, or an
+    #: avoidance sentence and the rest), in order; empty when the command was read whole.
+    parts: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -225,9 +225,15 @@ def separable_cut(command: str, formula: str) -> tuple[str, str] | None:
     return None
 
 
-def _conjoin(parts: Sequence[Translation]) -> Translation:
+def _conjoin(texts: Sequence[str], parts: Sequence[Translation]) -> Translation:
+    """Conjoin the translations of the pieces ``texts`` of a command; the least confidence.
+
+    ``parts`` of the result lists the pieces, a piece that was cut again by its own pieces.
+    """
     return Translation(lifted_ltl=normalize(" & ".join(f"({p.lifted_ltl})" for p in parts)),
-                       confidence=min(p.confidence for p in parts))
+                       confidence=min(p.confidence for p in parts),
+                       parts=tuple(piece for text, part in zip(texts, parts, strict=True)
+                                   for piece in (part.parts or (text,))))
 
 
 def _sha256(path: Path) -> str:
@@ -388,7 +394,7 @@ class EmbeddedTranslator:
             readings = self._read_clauses(clauses, batch_size, known)
             for index, left, right in zip(cuts, readings[::2], readings[1::2], strict=True):
                 if isinstance(left, Translation) and isinstance(right, Translation):
-                    results[index] = _conjoin([left, right])
+                    results[index] = _conjoin(cuts[index], [left, right])
         return results
 
     def _read_sentences(
@@ -423,7 +429,9 @@ class EmbeddedTranslator:
                 avoided.append(first)
                 task = rest
             if task is not None:
-                results[index] = _conjoin([*avoided, task])
+                texts = [first for first, _ in chain[:len(avoided)]]
+                results[index] = _conjoin([*texts, chain[len(avoided) - 1][1]],
+                                          [*avoided, task])
         return results
 
     def _translate_whole(
