@@ -108,6 +108,9 @@ class LtNode(Node):
             response.success = False
             response.error = f"internal error in lt ({type(error).__name__}: {error})"
             return response
+        if translation.parts:  # how the formula was put together (--log-level lt:=debug)
+            self.get_logger().debug(
+                f"{request.lifted_command[:80]!r} read in parts: {list(translation.parts)}")
         response.success = True
         response.error = ""
         response.lifted_ltl = translation.lifted_ltl
