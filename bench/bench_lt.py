@@ -8,8 +8,10 @@ p50/p90/max in milliseconds. Batch: 1,000 dataset commands (cycled) through one
 composition validation set that have a piece to read apart (a first sentence, "avoid c. go to
 a, then b", or a clause, "go to a, then b, and always avoid c"; ``translator.READINGS``), read
 as the translator reads them, and read whole only by a second translator made with
-``reading="whole"``. The contextual word vectors' run-time cache is emptied before every timed
-call, so MiniLM runs on every command as on a new one. torch keeps its default thread count
+``reading="whole"``. Where MiniLM runs in bfloat16 (a CPU that computes it natively), the
+dataset commands and the batch are timed again with it in float32. The contextual word
+vectors' run-time cache is emptied before every timed call, so MiniLM runs on every command as
+on a new one. torch keeps its default thread count
 unless --threads is given.
 
     source env.sh && python bench/bench_lt.py
@@ -56,6 +58,8 @@ def main() -> None:
         options = {} if args.beam_size is None else {"beam_size": args.beam_size}
         translator = EmbeddedTranslator(args.model_dir, **options)
         whole_reader = EmbeddedTranslator(args.model_dir, reading="whole", **options)
+        float32 = (EmbeddedTranslator(args.model_dir, bfloat16=False, **options)
+                   if translator.bfloat16 else None)
     except (ModelFileError, ValueError) as error:  # missing weights, --beam-size 0
         raise SystemExit(f"bench_lt: {error}") from None
     load_s = time.perf_counter() - started
@@ -79,11 +83,17 @@ def main() -> None:
               if avoidance_sentence(row.utterance) is not None or conjunct_cuts(row.utterance)]
     apart = latencies(pieces)
     whole = latencies(pieces, whole_reader)
+    single32 = latencies(utterances[: args.commands], float32) if float32 else ""
     batch = [utterances[i % len(utterances)] for i in range(args.batch)]
-    ContextualWordVectors.clear_cache()
-    started = time.perf_counter()
-    results = translator.translate_batch(batch)
-    batch_s = time.perf_counter() - started
+
+    def batch_time(reader: EmbeddedTranslator) -> tuple[float, int]:
+        ContextualWordVectors.clear_cache()
+        started = time.perf_counter()
+        results = reader.translate_batch(batch)
+        return time.perf_counter() - started, len(results)
+
+    batch_s, answers = batch_time(translator)
+    batch32_s, _ = batch_time(float32) if float32 else (0.0, 0)
     parameters = sum(p.numel() for model, _ in translator.members for p in model.parameters())
     contextual = any(model.config.word_vector_size and model.config.word_vector_kind == CONTEXTUAL
                      for model, _ in translator.members)
@@ -91,11 +101,15 @@ def main() -> None:
               if contextual else "")
     print(f"model {translator.path} ({len(translator.members)} member(s), {parameters:,} "
           f"trained parameters{frozen}, beam size {translator.beam_size}, loaded in "
-          f"{load_s:.2f} s), torch threads {torch.get_num_threads()}")
+          f"{load_s:.2f} s), torch threads {torch.get_num_threads()}, MiniLM in "
+          f"{'bfloat16' if translator.bfloat16 else 'float32'}")
     print(f"batch size 1, {single}")
     print(f"batch size 1, commands with a sentence or clause to read apart, {apart}")
     print(f"batch size 1, the same read whole only (reading 'whole'), {whole}")
-    print(f"one batch of {len(batch)}: {batch_s:.2f} s ({len(results)} answers)")
+    print(f"one batch of {len(batch)}: {batch_s:.2f} s ({answers} answers)")
+    if float32:
+        print(f"MiniLM in float32 (bfloat16=False): batch size 1, {single32}; one batch of "
+              f"{len(batch)}: {batch32_s:.2f} s")
 
 
 if __name__ == "__main__":

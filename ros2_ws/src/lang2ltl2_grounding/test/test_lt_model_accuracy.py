@@ -212,6 +212,19 @@ def test_a_translation_names_the_pieces_it_was_read_in(translator: EmbeddedTrans
         "never enter d", "c is off limits", "visit a and b.")
 
 
+def test_minilm_precision_changes_no_answer(translator: EmbeddedTranslator) -> None:
+    """bfloat16 where the CPU computes it natively (no validation answer changed), else float32."""
+    from lang2ltl2_grounding.core.lt.word_vectors import native_bfloat16
+
+    assert translator.bfloat16 == native_bfloat16()
+    other = EmbeddedTranslator(bfloat16=not translator.bfloat16)
+    commands = [row.utterance for row in load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)][::5]
+    for command, first, second in zip(commands, translator.translate_batch(commands),
+                                      other.translate_batch(commands), strict=True):
+        assert are_equivalent(first.lifted_ltl, second.lifted_ltl), command
+        assert abs(first.confidence - second.confidence) < 0.05, command
+
+
 def test_the_reading_can_be_narrowed_for_ablations() -> None:
     whole = EmbeddedTranslator(reading="whole")
     sentences = EmbeddedTranslator(reading="sentences")

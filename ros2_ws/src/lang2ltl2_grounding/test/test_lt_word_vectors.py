@@ -12,6 +12,7 @@ from lang2ltl2_grounding.core.lt.word_vectors import (
     WORD_VECTOR_SIZE,
     ContextualWordVectors,
     WordVectors,
+    native_bfloat16,
     source_vectors,
 )
 
@@ -67,6 +68,19 @@ def test_precomputed_and_run_time_vectors_agree() -> None:
     assert source_vectors("static", [command])[0].shape == (5, WORD_VECTOR_SIZE)
     with pytest.raises(ValueError, match="unknown word vector kind"):
         source_vectors("bag-of-words", [command])
+
+
+def test_bfloat16_vectors_are_float32_ones_to_within_rounding() -> None:
+    """The translator's run-time precision where the CPU has it; training reads float32."""
+    command = ["visit", "c", "at", "most", "twice", "and", "never", "go", "to", "a"]
+    exact = ContextualWordVectors().matrices([command])[0]
+    fast = ContextualWordVectors(bfloat16=True).matrices([command])[0]
+    assert fast.dtype == exact.dtype == torch.float32 and fast.shape == exact.shape
+    cosines = torch.nn.functional.cosine_similarity(fast, exact, dim=-1)
+    assert float(cosines.min()) > 0.999
+    assert not torch.equal(fast, exact)  # it did run in bfloat16
+    assert isinstance(native_bfloat16(), bool)
+    assert source_vectors("contextual", [command], bfloat16=True)[0].shape == exact.shape
 
 
 def test_every_layer_vectors_end_with_the_last_layer() -> None:

@@ -195,11 +195,12 @@ def _pad_vectors(matrices: Sequence[torch.Tensor]) -> torch.Tensor:
     return out
 
 
-def _source_vectors(model: Seq2Seq, word_lists: Sequence[Sequence[str]]) -> torch.Tensor | None:
+def _source_vectors(model: Seq2Seq, word_lists: Sequence[Sequence[str]],
+                    bfloat16: bool = False) -> torch.Tensor | None:
     """Return the padded word vectors of renamed source words (None if the model has none)."""
     if not model.config.word_vector_size:
         return None
-    return _pad_vectors(source_vectors(model.config.word_vector_kind, word_lists))
+    return _pad_vectors(source_vectors(model.config.word_vector_kind, word_lists, bfloat16))
 
 
 def _vector_kind(model: Seq2Seq) -> str:
@@ -233,6 +234,7 @@ def decode_tokens(
     token_lists: Sequence[Sequence[str]],
     batch_size: int = 256,
     beam_size: int = 1,
+    bfloat16_vectors: bool = False,
 ) -> list[tuple[tuple[str, ...], float]]:
     """Translate tokenized commands to prefix tokens (macros not expanded), constrained.
 
@@ -240,7 +242,8 @@ def decode_tokens(
     or an ensemble whose mean log-probabilities are decoded (``model.EnsembleStep``); greedy
     for ``beam_size`` 1, else beam search. Symbols are renamed canonically for the models and
     back in the output. Rows without any lifted symbol are decoded as if every symbol were
-    allowed.
+    allowed. ``bfloat16_vectors``: contextual word vectors from MiniLM run in bfloat16 (at run
+    time only; training reads float32 ones).
     """
     for model, _ in members:
         model.eval()
@@ -258,7 +261,8 @@ def decode_tokens(
             vectors: dict[str, torch.Tensor | None] = {}
             for model, _ in members:
                 if _vector_kind(model) not in vectors:
-                    vectors[_vector_kind(model)] = _source_vectors(model, words)
+                    vectors[_vector_kind(model)] = _source_vectors(model, words,
+                                                                   bfloat16_vectors)
             steps = [
                 StepDecoder(model, _pad([vocabulary.encode(w) for w in words]), deltas,
                             vectors[_vector_kind(model)])

@@ -39,7 +39,7 @@ from lang2ltl2_grounding.core.lt.train import (
     default_model_dir,
     load_members,
 )
-from lang2ltl2_grounding.core.lt.word_vectors import source_vectors
+from lang2ltl2_grounding.core.lt.word_vectors import native_bfloat16, source_vectors
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
@@ -251,13 +251,16 @@ class EmbeddedTranslator:
         beam_size: int = DEFAULT_BEAM_SIZE,
         member: int | None = None,
         reading: str = READINGS[-1],
+        bfloat16: bool | None = None,
     ) -> None:
         """Load and verify the weights; raise ModelFileError naming the file if unusable.
 
         ``member`` keeps only that (0-based) model of an ensemble checkpoint (to score the
-        members one by one); ``reading`` is one of ``READINGS``. ValueError if there is no such
-        member or reading, or ``beam_size`` < 1.
+        members one by one); ``reading`` is one of ``READINGS``; ``bfloat16`` runs MiniLM in
+        bfloat16 (default: where this CPU computes it natively, ``native_bfloat16``). ValueError
+        if there is no such member or reading, or ``beam_size`` < 1.
         """
+        self.bfloat16 = native_bfloat16() if bfloat16 is None else bfloat16
         if reading not in READINGS:
             raise ValueError(f"unknown reading {reading!r}; use one of {', '.join(READINGS)}")
         self.reading = reading
@@ -298,14 +301,14 @@ class EmbeddedTranslator:
         self.beam_size = beam_size
         for kind in {model.config.word_vector_kind for model, _ in self.members
                      if model.config.word_vector_size}:
-            source_vectors(kind, [["go"]])  # load MiniLM now, not on the first command
+            source_vectors(kind, [["go"]], self.bfloat16)  # load MiniLM now, not later
         self.metadata: dict[str, Any] = dict(checkpoint.get("metadata", {}))
         self.path = path
         self.min_confidence = min_confidence
 
     def _decode(self, token_lists: Sequence[list[str]]) -> list[tuple[tuple[str, ...], float]]:
         return decode_tokens(self.members, self.target_vocabulary, token_lists,
-                             beam_size=self.beam_size)
+                             beam_size=self.beam_size, bfloat16_vectors=self.bfloat16)
 
     def _finish(self, command: str, tokens: tuple[str, ...], confidence: float,
                 inverse: dict[str, str]) -> Translation:
