@@ -376,8 +376,9 @@ class EmbeddedTranslator:
     ) -> list[Translation | TranslationError]:
         """Translate each command, cut into clauses where the model reads it so.
 
-        ``known`` holds ``_read_sentences`` readings already made (commands and clauses), and
-        gets those of the clauses cut here.
+        ``known`` holds ``_read_sentences`` readings already made (a single command and its
+        clauses, read ahead in one pass); the rest go through the model here, one pass per
+        level of cutting.
         """
         def is_known(command: object) -> bool:
             return isinstance(command, str) and command in known
