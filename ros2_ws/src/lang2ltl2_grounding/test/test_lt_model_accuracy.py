@@ -28,6 +28,7 @@ from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, load_dataset, tokenize,
 from lang2ltl2_grounding.core.lt.evaluate import (
     COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
+    NEW_COMPOSITIONS_FILE,
     PHRASING_VALIDATION_FILE,
     VALIDATION_COMPOSITIONS,
     evaluate,
@@ -51,6 +52,8 @@ NEW_PHRASINGS_FLOOR = 0.93
 INDEPENDENT_PHRASINGS_FLOOR = 0.955
 #: One command under the measured 179/200 of conjunctions of two test commands.
 TEST_COMPOSITIONS_FLOOR = 0.89
+#: One command under the measured 92/100 of prompt E's compositions (67 read whole).
+NEW_COMPOSITIONS_FLOOR = 0.91
 
 
 @pytest.fixture(scope="module")
@@ -115,6 +118,14 @@ def test_new_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
     result = evaluate("new phrasings", translator.translate_batch, new)
     assert result.total >= 60
     assert result.accuracy >= NEW_PHRASINGS_FLOOR, result.failures
+
+
+def test_new_compositions_accuracy(translator: EmbeddedTranslator) -> None:
+    """Two or three requirements in one command, by two authors who saw no file of ours."""
+    compositions = load_new_phrasings(NEW_COMPOSITIONS_FILE)
+    result = evaluate("new compositions", translator.translate_batch, compositions)
+    assert result.total == 100
+    assert result.accuracy >= NEW_COMPOSITIONS_FLOOR, result.failures
 
 
 def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:

@@ -14,11 +14,12 @@ from collections import Counter
 from dataclasses import replace
 
 import pytest
-from apmdp_planner.core.ltl import atomic_propositions
+from apmdp_planner.core.ltl import atomic_propositions, conjuncts
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
 from lang2ltl2_grounding.core.lt.evaluate import (
     COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
+    NEW_COMPOSITIONS_FILE,
     NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
@@ -33,9 +34,10 @@ from lang2ltl2_grounding.core.lt.train import (
 )
 
 PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
-                  COMPOSITION_VALIDATION_FILE)
-#: What recipes are chosen on: never trained on, not even before training's exclusion.
-VALIDATION_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE)
+                  COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
+#: What recipes are chosen on, and the test set written after the shipped recipe: never
+#: trained on, not even before training's exclusion.
+UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
 
 
 def assert_formulas_use_the_named_symbols(examples: list[lt_dataset.Example]) -> None:
@@ -80,7 +82,15 @@ def test_the_composition_validation_set_pairs_avoidances_with_tasks_and_has_arro
     assert said_first >= 60  # the authors were asked for at least 30 of 40 each
 
 
-@pytest.mark.parametrize("path", VALIDATION_FILES, ids=lambda path: path.name)
+def test_the_new_compositions_conjoin_two_or_three_requirements() -> None:
+    (prompt, authors), = phrasings_by_prompt(NEW_COMPOSITIONS_FILE).items()
+    assert prompt.startswith("prompt E") and len(authors) == 2
+    examples = load_new_phrasings(NEW_COMPOSITIONS_FILE)
+    assert len(examples) == 100 and {e.pattern for e in examples} == {"composition"}
+    assert all(len(conjuncts(e.infix)) >= 2 for e in examples)
+
+
+@pytest.mark.parametrize("path", UNTRAINED_FILES, ids=lambda path: path.name)
 def test_no_validation_command_is_trained_on(path) -> None:  # noqa: ANN001
     options = TrainingOptions()
     split = training_split(options)  # with the training phrasings, as shipped

@@ -8,8 +8,9 @@ Splits (``lang2ltl2 lt eval --split ...``):
 * ``formula``: the formula-holdout test part with the formula-holdout model (trained on that
   split's train part only), next to the retrieval baseline (nearest training command's formula,
   symbols substituted).
-* ``new``: the hand-written new phrasings of ``data/new_phrasings.csv`` and the independent ones
-  of ``data/independent_phrasings.csv`` (neither ever trained on), with the shipped model.
+* ``new``: the hand-written new phrasings of ``data/new_phrasings.csv``, the independent ones
+  of ``data/independent_phrasings.csv`` and the compositions of ``data/new_compositions.csv``
+  (none ever trained on), with the shipped model.
 * ``validation`` (not in ``all``): what to choose a recipe on without reading any test set: the
   utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
   (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
@@ -51,6 +52,7 @@ __all__ = [
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
+    "NEW_COMPOSITIONS_FILE",
     "NEW_PHRASINGS_FILE",
     "PHRASING_VALIDATION_FILE",
     "SPLITS",
@@ -89,6 +91,13 @@ PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv
 #: formula built by ``patterns.pattern_prefix``. Left out: one row whose letters are not the
 #: label's (an article "a"). Never trained on (``train.evaluated_utterances``).
 COMPOSITION_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("composition_validation.csv")
+#: Commands that ask for two or three requirements at once over disjoint letters (prompt E,
+#: ``docs/phrasing_prompts/prompt_e_conjunctions.md``), by two more authors (agents that saw no
+#: file of the project), for testing only: never chosen on, never trained on
+#: (``train.evaluated_utterances``). Labelled as requirements (pattern, symbols, count), the
+#: formula the conjunction of their ``patterns.pattern_prefix`` formulas
+#: (``tools/build_composition_set.py``, which also lists the rows left out).
+NEW_COMPOSITIONS_FILE = NEW_PHRASINGS_FILE.with_name("new_compositions.csv")
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two commands of the validation (or test) part that ``--split
@@ -345,4 +354,9 @@ def run_evaluation(
                                 load_new_phrasings()))
         results.append(evaluate("independent phrasings (embedded)", translator.translate_batch,
                                 load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)))
+        new_compositions = _scored_by_author("new compositions", NEW_COMPOSITIONS_FILE,
+                                             translator.translate_batch)
+        for prompt, parts in new_compositions.items():
+            results.append(combine(f"new compositions, {prompt} (embedded)", parts))
+            results.extend(parts)
     return results

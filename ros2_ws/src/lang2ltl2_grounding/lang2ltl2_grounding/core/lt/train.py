@@ -39,6 +39,7 @@ from lang2ltl2_grounding.core.lt.decoding import beam_decode
 from lang2ltl2_grounding.core.lt.evaluate import (
     COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
+    NEW_COMPOSITIONS_FILE,
     PHRASING_VALIDATION_FILE,
     load_new_phrasings,
 )
@@ -135,14 +136,15 @@ class TrainingOptions:
 def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
     """Return what training must not see: ``split``'s validation and test commands, the phrasings.
 
-    The phrasing sets and the composition validation set are never trained on; ``augment``
+    The phrasing sets and the composition sets are never trained on; ``augment``
     drops every augmented command equal to one of these up to symbol renaming.
     """
     return [example.utterance for example in (
         *split.validation, *split.test, *load_new_phrasings(),
         *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE),
         *load_new_phrasings(PHRASING_VALIDATION_FILE),
-        *load_new_phrasings(COMPOSITION_VALIDATION_FILE))]
+        *load_new_phrasings(COMPOSITION_VALIDATION_FILE),
+        *load_new_phrasings(NEW_COMPOSITIONS_FILE))]
 
 
 def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
