@@ -1,6 +1,6 @@
 """``lang2ltl2 translate`` and ``lang2ltl2 lt train|eval``: lifted translation from the shell.
 
-    lang2ltl2 translate "go to a and then b, and always avoid c" [--json]
+    lang2ltl2 translate "go to a and then b, and always avoid c" [--json] [--reading whole]
         [--backend embedded|remote --base-url URL --model NAME --api-key-env VAR]
     lang2ltl2 translate --batch FILE|-      one lifted command a line in; one JSON object a
                                             line out, in order, with lifted_ltl or error
@@ -54,6 +54,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                 "probability (default 0.5)")
     translate.add_argument("--beam-size", type=_positive, default=None,
                            help="embedded: beams of the constrained search (default 1: greedy)")
+    translate.add_argument("--reading", default=None,
+                           help="embedded: how much of a command is read apart: whole, "
+                                "sentences or clauses (default; see 'lt eval --reading')")
     translate.set_defaults(func=_run_translate)
 
     lt = subparsers.add_parser("lt", help="train or evaluate the embedded LT model",
@@ -136,6 +139,8 @@ def _make_translator(args: argparse.Namespace) -> Any:
         options["min_confidence"] = args.min_confidence
     if args.beam_size is not None:
         options["beam_size"] = args.beam_size
+    if args.reading is not None:
+        options["reading"] = args.reading
     return make_translator("embedded", **options)
 
 
@@ -190,7 +195,7 @@ def _run_translate(args: argparse.Namespace) -> int:
             return 2
     try:
         translator = _make_translator(args)
-    except GroundingError as error:
+    except (GroundingError, ValueError) as error:  # ValueError: an unknown --reading
         print(f"lang2ltl2 translate: {error}", file=sys.stderr)
         return 2
     if args.batch is not None:

@@ -322,6 +322,11 @@ def test_cli_single_and_batch(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     answer = json.loads(capsys.readouterr().out)
     assert are_equivalent(answer["lifted_ltl"], "F(a & F b) & G !c")
     assert answer["parts"] == ["go to a and then b", "and always avoid c"]  # read clause by clause
+    assert lt_cli.main(["translate", "without ever touching c, visit a", "--reading", "whole",
+                        "--json"]) == 0
+    assert "parts" not in json.loads(capsys.readouterr().out)  # the model's one reading
+    assert lt_cli.main(["translate", "visit a", "--reading", "all"]) == 2
+    assert "unknown reading 'all'" in capsys.readouterr().err
     batch = tmp_path / "commands.txt"
     batch.write_text("visit a\n\nalways avoid b\ngibberish\n", encoding="utf-8")
     assert lt_cli.main(["translate", "--batch", str(batch)]) == 0
