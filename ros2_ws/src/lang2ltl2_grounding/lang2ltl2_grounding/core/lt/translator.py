@@ -155,10 +155,9 @@ def avoidance_sentence(command: str) -> tuple[str, str] | None:
     Whether it is an avoidance is the model's to say (``_is_global_avoidance``).
     """
     parts = split_first_sentence(command)
-    if parts is None:
+    if parts is None or _places_apart(*(tokenize(part) for part in parts)) is None:
         return None
-    first, rest = (set(command_symbols(tokenize(part))) for part in parts)
-    return parts if first and rest and not first & rest else None
+    return parts
 
 
 def _leading_sentences(command: str) -> list[tuple[str, str]]:
@@ -179,9 +178,17 @@ def _is_global_avoidance(formula: str) -> bool:
     return bool(symbols) and are_equivalent(formula, " & ".join(f"G !{s}" for s in symbols))
 
 
+def _places_apart(left: Sequence[str], right: Sequence[str],
+                  ) -> tuple[frozenset[str], frozenset[str]] | None:
+    """Return the places of two tokenized pieces if each names some, and none in common."""
+    left_symbols, right_symbols = (frozenset(command_symbols(part)) for part in (left, right))
+    if left_symbols and right_symbols and not left_symbols & right_symbols:
+        return left_symbols, right_symbols
+    return None
+
+
 def _says_something(tokens: Sequence[str]) -> bool:
-    symbols = set(COMMAND_SYMBOLS)
-    return any(token not in symbols and token not in _FUNCTION_WORDS for token in tokens)
+    return any(token not in COMMAND_SYMBOLS and token not in _FUNCTION_WORDS for token in tokens)
 
 
 def conjunct_cuts(command: str) -> list[tuple[str, str, frozenset[str], frozenset[str]]]:
@@ -196,16 +203,15 @@ def conjunct_cuts(command: str) -> list[tuple[str, str, frozenset[str], frozense
     cuts = []
     for left, right in clause_breaks(command):
         left_tokens, right_tokens = tokenize(left), tokenize(right)
-        left_symbols = frozenset(command_symbols(left_tokens))
-        right_symbols = frozenset(command_symbols(right_tokens))
-        if not left_symbols or not right_symbols or left_symbols & right_symbols:
+        places = _places_apart(left_tokens, right_tokens)
+        if places is None:
             continue
         head = right_tokens[:2]
         if (head[0] in COMMAND_SYMBOLS or head[0] in ("or", "nor")
                 or (head[0] == "and" and head[1:] and head[1] in COMMAND_SYMBOLS)):
             continue
         if _says_something(left_tokens) and _says_something(right_tokens):
-            cuts.append((left, right, left_symbols, right_symbols))
+            cuts.append((left, right, *places))
     return cuts
 
 
