@@ -24,8 +24,8 @@ unit length; the model mixes them with learned weights (``model.Seq2Seq``), as E
 MiniLM's last layer is tuned for sentence similarity and lower layers keep more of word order.
 
 ``bfloat16=True`` runs MiniLM in bfloat16 (the translator's choice where the CPU computes it
-natively, ``native_bfloat16``): its vectors differ from float32's in the fifth decimal of their
-cosine, and no validation answer of the shipped models changed (MODEL_CARD.md, latency).
+natively, ``native_bfloat16``): its vectors keep a cosine above 0.999 with float32's
+(tested), and no validation answer of the shipped models changed (MODEL_CARD.md, latency).
 Training always reads float32 vectors, so ``lang2ltl2 lt train`` still makes the shipped
 weights.
 """
