@@ -166,7 +166,11 @@ def test_lasso_runs_until_stopped_then_a_new_plan_runs(graph_nodes):
     assert wait_for(lambda: probe.plans)
     assert probe.plans[0].is_lasso
     cycle_length = len(probe.plans[0].cycle)
-    assert wait_for(lambda: len(base._visited) > len(probe.plans[0].waypoints) + cycle_length)
+    # A walk of 13 edges: 2.6 s at the configured 50 Hz, but the base's timer fires 7-14
+    # times a second under this executor (poses counted by the probe), so the walk takes
+    # 9-18 s and TIMEOUT_S failed about one run in five.
+    assert wait_for(lambda: len(base._visited) > len(probe.plans[0].waypoints) + cycle_length,
+                    timeout=4 * TIMEOUT_S)
     assert probe.status_where(lambda s: s.state == TaskStatus.DONE) is None
     response = probe.call(probe.stop_client, Trigger.Request())
     assert response.success
