@@ -11,7 +11,7 @@ import pytest
 rclpy = pytest.importorskip("rclpy")
 
 from apmdp_planner.nodes.planner_node import MAP_QOS, PLAN_QOS, PlannerNode  # noqa: E402
-from apmdp_planner.nodes.sim_base_node import SimBaseNode  # noqa: E402
+from apmdp_planner.nodes.sim_base_node import MAX_TICK_PERIODS, SimBaseNode  # noqa: E402
 from apmdp_support import TEST_DOMAIN_ID, grid_map  # noqa: E402
 from geometry_msgs.msg import PoseStamped  # noqa: E402
 from lang2ltl2_msgs.action import NavigateTo  # noqa: E402
@@ -166,9 +166,9 @@ def test_lasso_runs_until_stopped_then_a_new_plan_runs(graph_nodes):
     assert wait_for(lambda: probe.plans)
     assert probe.plans[0].is_lasso
     cycle_length = len(probe.plans[0].cycle)
-    # A walk of 13 edges: 2.6 s at the configured 50 Hz, but the base's timer fires 7-14
-    # times a second under this executor (poses counted by the probe), so the walk takes
-    # 9-18 s and TIMEOUT_S failed about one run in five.
+    # A walk of 13 edges, 2.6 s at 50 m/s. The base's timer fires 7-14 times a second under
+    # this executor instead of 50; the base moves by the time that passed, so the walk still
+    # takes about 2.6 s, but a tick can lag up to MAX_TICK_PERIODS: a wide margin.
     assert wait_for(lambda: len(base._visited) > len(probe.plans[0].waypoints) + cycle_length,
                     timeout=4 * TIMEOUT_S)
     assert probe.status_where(lambda s: s.state == TaskStatus.DONE) is None
@@ -184,6 +184,19 @@ def test_lasso_runs_until_stopped_then_a_new_plan_runs(graph_nodes):
     assert wait_for(lambda: probe.status_where(lambda s: s.state == TaskStatus.DONE))
     done = probe.status_where(lambda s: s.state == TaskStatus.DONE)
     assert done.visited[0] == here and done.current_waypoint == "i_2_4"
+
+
+def test_the_base_moves_by_the_time_that_passed_not_by_ticks(graph_nodes, monkeypatch):
+    _, base, _ = graph_nodes
+    clock = iter([100.0, 100.1, 100.1, 107.0])
+    monkeypatch.setattr("apmdp_planner.nodes.sim_base_node.time.monotonic",
+                        lambda: next(clock))
+    base._last_tick_s = None
+    assert base._elapsed_s() == pytest.approx(0.02)  # the first tick: one period (50 Hz)
+    assert base._elapsed_s() == pytest.approx(0.1)  # a late tick: five periods' worth
+    assert base._elapsed_s() == 0.0
+    # after a stall the base resumes, at most MAX_TICK_PERIODS periods at once
+    assert base._elapsed_s() == pytest.approx(MAX_TICK_PERIODS * 0.02)
 
 
 def test_navigate_to_action(graph_nodes):

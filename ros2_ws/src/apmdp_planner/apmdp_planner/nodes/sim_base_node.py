@@ -14,6 +14,7 @@ take effect at the next waypoint), so the base is always at a waypoint when a pl
 from __future__ import annotations
 
 import threading
+import time
 from dataclasses import dataclass, field
 
 import rclpy
@@ -45,6 +46,8 @@ __all__ = ["SimBaseConfig", "SimBaseNode", "main"]
 
 EXECUTOR_THREADS = 4
 STATUS_PERIOD_S = 1.0
+#: The most periods one tick moves the base by (after a stall, it resumes, it does not jump).
+MAX_TICK_PERIODS = 10
 
 
 @dataclass(frozen=True)
@@ -119,6 +122,9 @@ class SimBaseNode(Node):
             goal_callback=lambda _goal: GoalResponse.ACCEPT,
             cancel_callback=lambda _handle: CancelResponse.ACCEPT, callback_group=actions)
         self._period = 1.0 / self.config.publish_rate_hz
+        #: When the motion last advanced (steady clock), so a late tick moves the base as far
+        #: as the time that passed, not one period's worth.
+        self._last_tick_s: float | None = None
         self.create_timer(self._period, self._on_tick, callback_group=motion)
         self.create_timer(STATUS_PERIOD_S, self._publish_status, callback_group=motion)
 
@@ -238,7 +244,7 @@ class SimBaseNode(Node):
                 self._stop_after_edge()
                 self._finish_navigation(False, "canceled")
                 self._set_status(TaskStatus.IDLE, "navigate_to canceled")
-            budget = self.config.speed_mps * self._period
+            budget = self.config.speed_mps * self._elapsed_s()
             while self._route and budget > 0 and self._graph is not None:
                 following = self._route[0]
                 length = self._graph.edge_length(self._at, following)
@@ -251,6 +257,18 @@ class SimBaseNode(Node):
                     budget = 0.0
             self._update_position()
         self._publish_pose()
+
+    def _elapsed_s(self) -> float:
+        """Seconds since the last tick (one period at the first), at most ``MAX_TICK_PERIODS``.
+
+        A timer that fires late (a busy machine, a slow executor) so still drives the base at
+        ``speed_mps``; the cap keeps a stalled process from jumping across the map.
+        """
+        now = time.monotonic()
+        last, self._last_tick_s = self._last_tick_s, now
+        if last is None:
+            return self._period
+        return min(max(now - last, 0.0), MAX_TICK_PERIODS * self._period)
 
     def _arrive(self, waypoint: str) -> None:
         self._route.pop(0)
