@@ -1,0 +1,81 @@
+"""Append helper authors' commands to the training phrasings (docs/phrasing_prompts).
+
+Each input row is (utterance, pattern, symbols in role order, count), as the prompts ask. The
+formula is built later by ``patterns.pattern_prefix`` (``dataset.load_training_phrasings``),
+never written by hand. Rows are left out, and listed on stderr with the reason, when the
+pattern is not one of the 15, the symbols or count do not fit it, the command's letters are not
+exactly the row's symbols (an article "a" read as a place), or the command equals up to symbol
+renaming a dataset row, a command of an evaluated file (phrasing and composition sets), a
+training phrasing already there, or an earlier row.
+
+    source env.sh && python tools/add_training_phrasings.py "AUTHOR=CSV" ...
+
+Prompt F's four authors' files were added so (the files themselves are not kept: the training
+file has each command as written, with its author).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+
+
+def main() -> int:
+    """Append the kept rows; print what was kept and left out."""
+    from lang2ltl2_grounding.core.lt import dataset
+    from lang2ltl2_grounding.core.lt.evaluate import (
+        COMPOSITION_VALIDATION_FILE,
+        INDEPENDENT_PHRASINGS_FILE,
+        NEW_COMPOSITIONS_FILE,
+        NEW_PHRASINGS_FILE,
+        PHRASING_VALIDATION_FILE,
+        load_new_phrasings,
+    )
+    from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
+    args = parser.parse_args()
+    target = dataset.TRAINING_PHRASINGS_FILE
+    seen = {dataset.renamed_utterance(e.utterance)
+            for e in (*dataset.load_dataset(), *dataset.load_training_phrasings(target))}
+    for path in (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
+                 COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE):
+        seen |= {dataset.renamed_utterance(e.utterance) for e in load_new_phrasings(path)}
+    rows = []
+    for item in args.inputs:
+        author, _, path = item.partition("=")
+        with open(path, newline="", encoding="utf-8") as handle:
+            for line, row in enumerate(csv.DictReader(handle), start=2):
+                utterance = row["utterance"].strip()
+                symbols = row["symbols"].split()
+                count_text = (row.get("count") or "").strip()
+                try:
+                    count = int(count_text) if count_text else None
+                    pattern_prefix(row["pattern"], symbols, count)
+                    letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
+                    if letters != set(symbols):
+                        raise ValueError(f"the command names {sorted(letters)}, the row "
+                                         f"{sorted(symbols)}")
+                except (KeyError, ValueError) as error:
+                    print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
+                    continue
+                renamed = dataset.renamed_utterance(utterance)
+                if renamed in seen:
+                    print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
+                    continue
+                seen.add(renamed)
+                rows.append({"utterance": utterance, "pattern": row["pattern"],
+                             "symbols": " ".join(symbols), "count": count_text,
+                             "author": author})
+    with target.open("a", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["utterance", "pattern", "symbols", "count",
+                                                    "author"])
+        writer.writerows(rows)
+    print(f"appended {len(rows)} rows to {target}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
