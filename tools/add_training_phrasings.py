@@ -24,51 +24,37 @@ import sys
 def main() -> int:
     """Append the kept rows; print what was kept and left out."""
     from lang2ltl2_grounding.core.lt import dataset
-    from lang2ltl2_grounding.core.lt.evaluate import (
-        COMPOSITION_VALIDATION_FILE,
-        INDEPENDENT_PHRASINGS_FILE,
-        NEW_COMPOSITIONS_FILE,
-        NEW_PHRASINGS_FILE,
-        PHRASING_VALIDATION_FILE,
-        load_new_phrasings,
-    )
+    from lang2ltl2_grounding.core.lt.evaluate import author_rows, is_new, renamed_commands
     from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
     args = parser.parse_args()
     target = dataset.TRAINING_PHRASINGS_FILE
-    seen = {dataset.renamed_utterance(e.utterance)
-            for e in (*dataset.load_dataset(), *dataset.load_training_phrasings(target))}
-    for path in (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
-                 COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE):
-        seen |= {dataset.renamed_utterance(e.utterance) for e in load_new_phrasings(path)}
+    seen = renamed_commands() | {
+        dataset.renamed_utterance(e.utterance)
+        for e in (*dataset.load_dataset(), *dataset.load_training_phrasings(target))}
     rows = []
-    for item in args.inputs:
-        author, _, path = item.partition("=")
-        with open(path, newline="", encoding="utf-8") as handle:
-            for line, row in enumerate(csv.DictReader(handle), start=2):
-                utterance = row["utterance"].strip()
-                symbols = row["symbols"].split()
-                count_text = (row.get("count") or "").strip()
-                try:
-                    count = int(count_text) if count_text else None
-                    pattern_prefix(row["pattern"], symbols, count)
-                    letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
-                    if letters != set(symbols):
-                        raise ValueError(f"the command names {sorted(letters)}, the row "
-                                         f"{sorted(symbols)}")
-                except (KeyError, ValueError) as error:
-                    print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
-                    continue
-                renamed = dataset.renamed_utterance(utterance)
-                if renamed in seen:
-                    print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
-                    continue
-                seen.add(renamed)
-                rows.append({"utterance": utterance, "pattern": row["pattern"],
-                             "symbols": " ".join(symbols), "count": count_text,
-                             "author": author})
+    for author, path, line, row in author_rows(args.inputs):
+        utterance = row["utterance"].strip()
+        symbols = row["symbols"].split()
+        count_text = (row.get("count") or "").strip()
+        try:
+            count = int(count_text) if count_text else None
+            pattern_prefix(row["pattern"], symbols, count)
+            letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
+            if letters != set(symbols):
+                raise ValueError(f"the command names {sorted(letters)}, the row "
+                                 f"{sorted(symbols)}")
+        except (KeyError, ValueError) as error:
+            print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
+            continue
+        if not is_new(utterance, seen):
+            print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
+            continue
+        rows.append({"utterance": utterance, "pattern": row["pattern"],
+                     "symbols": " ".join(symbols), "count": count_text,
+                     "author": author})
     with target.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=["utterance", "pattern", "symbols", "count",
                                                     "author"])

@@ -60,7 +60,9 @@ def main() -> int:
         INDEPENDENT_PHRASINGS_FILE,
         NEW_PHRASINGS_FILE,
         PHRASING_VALIDATION_FILE,
-        load_new_phrasings,
+        author_rows,
+        is_new,
+        renamed_commands,
     )
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -68,35 +70,29 @@ def main() -> int:
     parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
     args = parser.parse_args()
     seen = {dataset.renamed_utterance(e.utterance) for e in dataset.load_dataset()}
-    for path in (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
-                 COMPOSITION_VALIDATION_FILE):
-        seen |= {dataset.renamed_utterance(e.utterance) for e in load_new_phrasings(path)}
+    seen |= renamed_commands((NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE,
+                              PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE))
     rows = []
-    for item in args.inputs:
-        author, _, path = item.partition("=")
-        with open(path, newline="", encoding="utf-8") as handle:
-            for line, row in enumerate(csv.DictReader(handle), start=2):
-                utterance = row["utterance"].strip()
-                try:
-                    requirements = parse_requirements(row["requirements"])
-                    named = [s for _, symbols, _ in requirements for s in symbols]
-                    if len(named) != len(set(named)):
-                        raise ValueError(f"a letter is in two requirements: {named}")
-                    letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
-                    if letters != set(named):
-                        raise ValueError(f"the command names {sorted(letters)}, the "
-                                         f"requirements {sorted(named)}")
-                    formula = formula_of(requirements)
-                except ValueError as error:
-                    print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
-                    continue
-                renamed = dataset.renamed_utterance(utterance)
-                if renamed in seen:
-                    print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
-                    continue
-                seen.add(renamed)
-                rows.append({"utterance": utterance, "ltl": formula, "pattern": "composition",
-                             "author": author, "prompt": PROMPT})
+    for author, path, line, row in author_rows(args.inputs):
+        utterance = row["utterance"].strip()
+        try:
+            requirements = parse_requirements(row["requirements"])
+            named = [s for _, symbols, _ in requirements for s in symbols]
+            if len(named) != len(set(named)):
+                raise ValueError(f"a letter is in two requirements: {named}")
+            letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
+            if letters != set(named):
+                raise ValueError(f"the command names {sorted(letters)}, the "
+                                 f"requirements {sorted(named)}")
+            formula = formula_of(requirements)
+        except ValueError as error:
+            print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
+            continue
+        if not is_new(utterance, seen):
+            print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
+            continue
+        rows.append({"utterance": utterance, "ltl": formula, "pattern": "composition",
+                     "author": author, "prompt": PROMPT})
     with args.out.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=["utterance", "ltl", "pattern", "author",
                                                     "prompt"])

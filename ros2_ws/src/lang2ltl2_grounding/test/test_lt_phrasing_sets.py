@@ -18,12 +18,13 @@ from apmdp_planner.core.ltl import atomic_propositions, conjuncts
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
 from lang2ltl2_grounding.core.lt.evaluate import (
     COMPOSITION_VALIDATION_FILE,
-    INDEPENDENT_PHRASINGS_FILE,
+    EVALUATED_FILES,
     NEW_COMPOSITIONS_FILE,
-    NEW_PHRASINGS_FILE,
     PHRASING_VALIDATION_FILE,
+    is_new,
     load_new_phrasings,
     phrasings_by_prompt,
+    renamed_commands,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
 from lang2ltl2_grounding.core.lt.train import (
@@ -33,8 +34,7 @@ from lang2ltl2_grounding.core.lt.train import (
     training_split,
 )
 
-PHRASING_FILES = (NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
-                  COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
+PHRASING_FILES = EVALUATED_FILES
 #: What recipes are chosen on, and the test set written after the shipped recipe: never
 #: trained on, not even before training's exclusion.
 UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
@@ -111,6 +111,15 @@ def test_no_validation_command_is_trained_on(path) -> None:  # noqa: ANN001
     assert not [e.utterance for e in validation
                 if lt_dataset.renamed_utterance(e.utterance) in trained | others]
     assert len({lt_dataset.renamed_utterance(e.utterance) for e in validation}) == len(validation)
+
+
+def test_a_command_is_new_unless_some_renaming_of_it_was_seen() -> None:
+    written = load_new_phrasings(COMPOSITION_VALIDATION_FILE)[0].utterance
+    assert not is_new(written, renamed_commands((COMPOSITION_VALIDATION_FILE,)))
+    seen: set[str] = set()
+    assert is_new("go to b, then a", seen) and len(seen) == 1
+    assert not is_new("go to a, then b", seen) and not is_new("Go to d. Then c", seen)
+    assert is_new("go to a, then b, then c", seen) and len(seen) == 2
 
 
 def test_training_phrasings_are_well_formed_and_new() -> None:

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import csv
 import random
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -43,12 +43,15 @@ from lang2ltl2_grounding.core.lt.dataset import (
     is_consistent,
     load_dataset,
     mention_ordered,
+    renamed_utterance,
     utterance_split,
 )
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
+    "author_rows",
     "COMPOSITION_VALIDATION_FILE",
+    "EVALUATED_FILES",
     "EvaluationResult",
     "FORMULA_CHECKPOINT_NAME",
     "INDEPENDENT_PHRASINGS_FILE",
@@ -61,8 +64,10 @@ __all__ = [
     "equivalent",
     "evaluate",
     "format_table",
+    "is_new",
     "load_new_phrasings",
     "phrasings_by_prompt",
+    "renamed_commands",
     "run_evaluation",
     "split_compositions",
 ]
@@ -98,6 +103,10 @@ COMPOSITION_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("composition_validati
 #: formula the conjunction of their ``patterns.pattern_prefix`` formulas
 #: (``tools/build_composition_set.py``, which also lists the rows left out).
 NEW_COMPOSITIONS_FILE = NEW_PHRASINGS_FILE.with_name("new_compositions.csv")
+#: Every file of written commands that is evaluated: none is ever trained on.
+EVALUATED_FILES: tuple[Path, ...] = (
+    NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
+    COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two commands of the validation (or test) part that ``--split
@@ -186,6 +195,40 @@ def split_compositions(rows: Sequence[Example],
     return [Example(utterance=text, prefix=prefix, infix=prefix_to_infix(list(prefix)),
                     pattern="composition", nprops=0)
             for text, prefix in compose(consistent, count, random.Random(0))]
+
+
+def renamed_commands(paths: Sequence[Path] = EVALUATED_FILES) -> set[str]:
+    """Return the commands of these files, symbols renamed by first mention.
+
+    What a new written command must differ from (``is_new``).
+    """
+    return {renamed_utterance(example.utterance)
+            for path in paths for example in load_new_phrasings(path)}
+
+
+def author_rows(items: Sequence[str]) -> Iterator[tuple[str, str, int, dict[str, str]]]:
+    """Yield (author, file, line, row) of each ``AUTHOR=CSV`` of a helper author's file.
+
+    The input of ``tools/add_training_phrasings.py`` and ``tools/build_composition_set.py``.
+    """
+    for item in items:
+        author, _, path = item.partition("=")
+        with open(path, newline="", encoding="utf-8") as handle:
+            for line, row in enumerate(csv.DictReader(handle), start=2):
+                yield author, path, line, row
+
+
+def is_new(command: str, seen: set[str]) -> bool:
+    """Whether ``command`` differs up to symbol renaming from all of ``seen`` (then added).
+
+    ``seen`` holds renamed commands (``renamed_commands``); ``tools/add_training_phrasings.py``
+    and ``tools/build_composition_set.py`` keep only new ones.
+    """
+    renamed = renamed_utterance(command)
+    if renamed in seen:
+        return False
+    seen.add(renamed)
+    return True
 
 
 def load_new_phrasings(path: Path | str = NEW_PHRASINGS_FILE) -> list[Example]:

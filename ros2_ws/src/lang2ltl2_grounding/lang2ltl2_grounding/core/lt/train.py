@@ -36,13 +36,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
 )
 from lang2ltl2_grounding.core.lt.decoding import beam_decode
-from lang2ltl2_grounding.core.lt.evaluate import (
-    COMPOSITION_VALIDATION_FILE,
-    INDEPENDENT_PHRASINGS_FILE,
-    NEW_COMPOSITIONS_FILE,
-    PHRASING_VALIDATION_FILE,
-    load_new_phrasings,
-)
+from lang2ltl2_grounding.core.lt.evaluate import EVALUATED_FILES, load_new_phrasings
 from lang2ltl2_grounding.core.lt.macros import compress
 from lang2ltl2_grounding.core.lt.model import (
     BOS,
@@ -140,11 +134,8 @@ def evaluated_utterances(split: lt_dataset.Split) -> list[str]:
     drops every augmented command equal to one of these up to symbol renaming.
     """
     return [example.utterance for example in (
-        *split.validation, *split.test, *load_new_phrasings(),
-        *load_new_phrasings(INDEPENDENT_PHRASINGS_FILE),
-        *load_new_phrasings(PHRASING_VALIDATION_FILE),
-        *load_new_phrasings(COMPOSITION_VALIDATION_FILE),
-        *load_new_phrasings(NEW_COMPOSITIONS_FILE))]
+        *split.validation, *split.test,
+        *(example for path in EVALUATED_FILES for example in load_new_phrasings(path)))]
 
 
 def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
