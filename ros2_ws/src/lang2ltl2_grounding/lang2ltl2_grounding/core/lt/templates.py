@@ -236,10 +236,16 @@ def _exactly(rng: random.Random, k: int) -> str:
 
 
 def _plain_list(rng: random.Random, items: Sequence[str], conj: str = "and") -> str:
-    """Give an and-list: "x and y", "x, y and z", "x, y, and z", "x y and z", "x, y, z"."""
+    """Give an and-list: "x and y", "x, y and z", "x, y, and z", "x y and z", "x, y, z".
+
+    An and-list sometimes ends "as well as z" ("x as well as y", "x, y, as well as z").
+    """
     items = list(items)
     if len(items) == 1:
         return items[0]
+    if conj == "and" and rng.random() < 0.1:
+        return (", ".join(items[:-1]) + rng.choice((" as well as ", ", as well as "))
+                + items[-1])
     if len(items) == 2:
         return f"{items[0]} {conj} {items[1]}"
     style = rng.randrange(7)
