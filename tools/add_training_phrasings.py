@@ -1,4 +1,4 @@
-"""Append helper authors' commands to the training phrasings (docs/phrasing_prompts).
+"""Append helper authors' commands to the training phrasings or the phrasing validation set.
 
 Each input row is (utterance, pattern, symbols in role order, count), as the prompts ask. The
 formula is built later by ``patterns.pattern_prefix`` (``dataset.load_training_phrasings``),
@@ -9,6 +9,10 @@ renaming a dataset row, a command of an evaluated file (phrasing and composition
 training phrasing already there, or an earlier row.
 
     source env.sh && python tools/add_training_phrasings.py "AUTHOR=CSV" ...
+    python tools/add_training_phrasings.py --validation "prompt A, pattern definitions" AUTHOR=CSV
+
+``--validation PROMPT`` appends to ``core/lt/data/phrasing_validation.csv`` instead (columns
+utterance, ltl in Spot infix, pattern, author, prompt), a set never trained on.
 
 Prompt F's four authors' files were added so (the files themselves are not kept: the training
 file has each command as written, with its author).
@@ -23,17 +27,30 @@ import sys
 
 def main() -> int:
     """Append the kept rows; print what was kept and left out."""
+    from apmdp_planner.core.ltl import prefix_to_infix
     from lang2ltl2_grounding.core.lt import dataset
-    from lang2ltl2_grounding.core.lt.evaluate import author_rows, is_new, renamed_commands
+    from lang2ltl2_grounding.core.lt.evaluate import (
+        PHRASING_VALIDATION_FILE,
+        author_rows,
+        is_new,
+        renamed_commands,
+    )
     from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
+    parser.add_argument("--validation", metavar="PROMPT", default=None,
+                        help="append to the phrasing validation set, with this prompt name")
     args = parser.parse_args()
-    target = dataset.TRAINING_PHRASINGS_FILE
     seen = renamed_commands() | {
         dataset.renamed_utterance(e.utterance)
-        for e in (*dataset.load_dataset(), *dataset.load_training_phrasings(target))}
+        for e in (*dataset.load_dataset(), *dataset.load_training_phrasings())}
+    if args.validation is None:
+        target, fields = dataset.TRAINING_PHRASINGS_FILE, ["utterance", "pattern", "symbols",
+                                                           "count", "author"]
+    else:
+        target, fields = PHRASING_VALIDATION_FILE, ["utterance", "ltl", "pattern", "author",
+                                                    "prompt"]
     rows = []
     for author, path, line, row in author_rows(args.inputs):
         utterance = row["utterance"].strip()
@@ -41,7 +58,7 @@ def main() -> int:
         count_text = (row.get("count") or "").strip()
         try:
             count = int(count_text) if count_text else None
-            pattern_prefix(row["pattern"], symbols, count)
+            prefix = pattern_prefix(row["pattern"], symbols, count)
             letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
             if letters != set(symbols):
                 raise ValueError(f"the command names {sorted(letters)}, the row "
@@ -52,12 +69,11 @@ def main() -> int:
         if not is_new(utterance, seen):
             print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
             continue
-        rows.append({"utterance": utterance, "pattern": row["pattern"],
+        rows.append({"utterance": utterance, "pattern": row["pattern"], "author": author,
                      "symbols": " ".join(symbols), "count": count_text,
-                     "author": author})
+                     "ltl": prefix_to_infix(prefix), "prompt": args.validation})
     with target.open("a", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=["utterance", "pattern", "symbols", "count",
-                                                    "author"])
+        writer = csv.DictWriter(handle, fieldnames=fields, extrasaction="ignore")
         writer.writerows(rows)
     print(f"appended {len(rows)} rows to {target}")
     return 0
