@@ -2,11 +2,11 @@
 
 A regression of the model, the decoder or the dataset code fails here. Honest floors: the
 shipped two-model ensemble (contextual MiniLM word vectors, trained with the training
-phrasings, compositions that say an avoidance first) measures 111/117 = 94.9% on the utterance
-split's seed-0 test part, 72/76 = 94.7% on the hand-written new phrasings and 145/150 = 96.7% on
-the independently written ones
-(models/lt/MODEL_CARD.md); the issue's 99.5% on the utterance split is NOT reached, nor 95% on
-our new phrasings. The floors sit one command under the measured values: MiniLM's float
+phrasings of prompts A, B, C and F, compositions that say an avoidance first) measures
+111/117 = 94.9% on the utterance split's seed-0 test part, 75/76 = 98.7% on the hand-written
+new phrasings and 147/150 = 98.0% on the independently written ones
+(models/lt/MODEL_CARD.md); the issue's 95% on new phrasings is reached, its 99.5% on the
+utterance split is NOT. The floors sit one command under the measured values: MiniLM's float
 arithmetic differs slightly between CPUs, which may turn one near-tie answer on another
 machine.
 """
@@ -45,14 +45,14 @@ from lang2ltl2_grounding.core.lt.translator import (
 )
 from lang2ltl2_grounding.core.types import Translation
 
-#: Floors the shipped model must keep, one command under the measured 111/117, 72/76, 145/150
+#: Floors the shipped model must keep, one command under the measured 111/117, 75/76, 147/150
 #: (targets 0.995 and 0.95).
 UTTERANCE_TEST_FLOOR = 0.94
-NEW_PHRASINGS_FLOOR = 0.93
-INDEPENDENT_PHRASINGS_FLOOR = 0.955
-#: One command under the measured 179/200 of conjunctions of two test commands.
-TEST_COMPOSITIONS_FLOOR = 0.89
-#: One command under the measured 92/100 of prompt E's compositions (67 read whole).
+NEW_PHRASINGS_FLOOR = 0.97
+INDEPENDENT_PHRASINGS_FLOOR = 0.973
+#: One command under the measured 184/200 of conjunctions of two test commands.
+TEST_COMPOSITIONS_FLOOR = 0.915
+#: One command under the measured 92/100 of prompt E's compositions.
 NEW_COMPOSITIONS_FLOOR = 0.91
 
 
@@ -64,20 +64,20 @@ def translator() -> EmbeddedTranslator:
 def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
     rows, compositions, phrasings, prompt_a, *rest = run_evaluation("validation",
                                                                    retrieval=False)
-    by_author_a, prompt_b, by_author_b = rest[:3], rest[3], rest[4:7]
-    prompt_d, by_author_d = rest[7], rest[8:]
+    by_author_a, prompt_b, by_author_b = rest[:5], rest[5], rest[6:11]
+    prompt_d, by_author_d = rest[11], rest[12:]
     assert rows.total == len(utterance_split(load_dataset(), 0).validation) == 111
     assert compositions.total == VALIDATION_COMPOSITIONS
     assert set(compositions.per_pattern) == {"composition"}
     assert phrasings.total == len(load_new_phrasings(PHRASING_VALIDATION_FILE))
     assert len(phrasings.per_pattern) == 15
-    assert (prompt_a.total, prompt_b.total) == (411, 427)
+    assert (prompt_a.total, prompt_b.total) == (674, 708)
     assert prompt_a.total + prompt_b.total == phrasings.total
     assert prompt_a.correct + prompt_b.correct == phrasings.correct
     assert prompt_d.total == len(load_new_phrasings(COMPOSITION_VALIDATION_FILE)) == 119
     for prompt, parts in ((prompt_a, by_author_a), (prompt_b, by_author_b),
                           (prompt_d, by_author_d)):
-        assert len(parts) == (2 if prompt is prompt_d else 3)
+        assert len(parts) == (2 if prompt is prompt_d else 5)
         assert sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
     # measured 102/111, 156/200, 402/411 (prompt A), 421/427 (prompt B) and 112/119 (prompt D;

@@ -55,10 +55,10 @@ def test_each_formula_uses_exactly_the_symbols_its_command_names(path) -> None: 
 
 def test_the_phrasing_validation_set_covers_every_pattern_in_both_prompts() -> None:
     groups = phrasings_by_prompt()
-    sizes = {"prompt A, pattern definitions": 411, "prompt B, formulas and example runs": 427}
+    sizes = {"prompt A, pattern definitions": 674, "prompt B, formulas and example runs": 708}
     assert list(groups) == list(sizes)
     for prompt, authors in groups.items():
-        assert len(authors) == 3, authors.keys()
+        assert len(authors) == 5, authors.keys()
         counts = Counter(e.pattern for examples in authors.values() for e in examples)
         assert set(counts) == set(PATTERNS)
         assert min(counts.values()) >= 20 and sum(counts.values()) == sizes[prompt], counts
