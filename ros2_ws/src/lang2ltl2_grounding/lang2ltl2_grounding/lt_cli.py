@@ -88,7 +88,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                             "epochs (default 2; 0: a fresh one every epoch)")
     train.add_argument("--no-phrasings", action="store_true",
                        help="leave out core/lt/data/training_phrasings.csv (the commands of "
-                            "twelve more authors the shipped models also train on)")
+                            "sixteen more authors the shipped models also train on)")
     train.add_argument("--avoidance-first", type=_non_negative, default=None, metavar="N",
                        help="more compositions per augmented copy that say an avoidance "
                             "before the command, 'avoiding c, go to a' (default 600; 0: the "

@@ -66,8 +66,8 @@ __all__ = [
     "utterance_split",
 ]
 
-#: Extra training commands written by twelve authors who saw no file of the project, only one
-#: of three specs (``docs/phrasing_prompts/``; ``load_training_phrasings``;
+#: Extra training commands written by sixteen authors who saw no file of the project, only one
+#: of four specs (``docs/phrasing_prompts/``; ``load_training_phrasings``;
 #: ``TrainingOptions.phrasings``, ``lt train --no-phrasings``).
 TRAINING_PHRASINGS_FILE = (Path(__file__).resolve().parent / "data"
                            / "training_phrasings.csv")

@@ -76,15 +76,17 @@ NEW_PHRASINGS_FILE = Path(__file__).resolve().parent / "data" / "new_phrasings.c
 #: 150 commands (10 per pattern) written by a separate author (an agent that saw neither the
 #: dataset, the sentence-frame generator nor ``new_phrasings.csv``), never trained on.
 INDEPENDENT_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("independent_phrasings.csv")
-#: 838 commands for choosing recipes on phrasings (``--split validation``) by six more authors
-#: (agents that saw no file of the project; columns ``author`` and ``prompt``), 10 per pattern
-#: each: three wrote from a one-page definition of the 15 patterns in words (prompt A, 411
-#: rows), three from the patterns' formulas and example runs, with no English description
-#: (prompt B, 427). Labelled as (pattern, symbols, count), the formula built by
+#: 1,382 commands for choosing recipes on phrasings (``--split validation``) by ten more
+#: authors (agents that saw no file of the project; columns ``author`` and ``prompt``), 10 per
+#: pattern each: five wrote from a one-page definition of the 15 patterns in words (prompt A,
+#: 674 rows), five from the patterns' formulas and example runs, with no English description
+#: (prompt B, 708); the last two of each prompt came later (``tools/add_training_phrasings.py
+#: --validation``). Labelled as (pattern, symbols, count), the formula built by
 #: ``patterns.pattern_prefix``. Left out: rows whose symbols are not exactly the pattern's (an
 #: article "a"), and rows equal up to symbol renaming to a dataset row, a training phrasing, a
-#: command of the augmented training data (of the shipped recipe's members, and for prompt A
-#: of a four-member variant's) or to a row before them. Never trained on
+#: command of the augmented training data (of the recipes trained before the row was written:
+#: the shipped recipe's members, for prompt A of a four-member variant's, for the last four
+#: authors the two recipes then compared) or to a row before them. Never trained on
 #: (``train.evaluated_utterances``).
 PHRASING_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("phrasing_validation.csv")
 #: 119 commands for choosing recipes on what ``PHRASING_VALIDATION_FILE`` lacks (prompt D,
