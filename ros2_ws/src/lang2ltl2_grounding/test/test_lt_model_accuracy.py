@@ -80,10 +80,9 @@ def test_the_validation_split_scores_rows_compositions_and_phrasings() -> None:
         assert len(parts) == (2 if prompt is prompt_d else 5)
         assert sum(part.total for part in parts) == prompt.total
         assert sum(part.correct for part in parts) == prompt.correct
-    # measured 102/111, 156/200, 402/411 (prompt A), 421/427 (prompt B) and 112/119 (prompt D;
-    # 96 when an avoidance said as a sentence of its own is not read apart from the task, 68
-    # for the models before, which put an avoidance said first into the task) (lang2ltl2 lt
-    # eval --split validation); floors under
+    # measured 102/111, 167/200, 661/674 (prompt A), 697/708 (prompt B) and 117/119 (prompt D;
+    # 113 read whole; 68 for earlier models, which put an avoidance said first into the task)
+    # (lang2ltl2 lt eval --split validation); floors under
     assert rows.accuracy >= 0.88 and compositions.accuracy >= 0.8, (rows.failures,
                                                                      compositions.failures)
     assert prompt_a.accuracy >= 0.93, [part.failures for part in by_author_a]
