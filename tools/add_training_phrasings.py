@@ -32,6 +32,7 @@ def main() -> int:
     from lang2ltl2_grounding.core.lt.evaluate import (
         PHRASING_VALIDATION_FILE,
         author_rows,
+        check_named_letters,
         is_new,
         renamed_commands,
     )
@@ -59,10 +60,7 @@ def main() -> int:
         try:
             count = int(count_text) if count_text else None
             prefix = pattern_prefix(row["pattern"], symbols, count)
-            letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
-            if letters != set(symbols):
-                raise ValueError(f"the command names {sorted(letters)}, the row "
-                                 f"{sorted(symbols)}")
+            check_named_letters(utterance, symbols)
         except (KeyError, ValueError) as error:
             print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
             continue

@@ -61,6 +61,7 @@ def main() -> int:
         NEW_PHRASINGS_FILE,
         PHRASING_VALIDATION_FILE,
         author_rows,
+        check_named_letters,
         is_new,
         renamed_commands,
     )
@@ -80,10 +81,7 @@ def main() -> int:
             named = [s for _, symbols, _ in requirements for s in symbols]
             if len(named) != len(set(named)):
                 raise ValueError(f"a letter is in two requirements: {named}")
-            letters = set(dataset.SYMBOLS) & set(dataset.tokenize(utterance))
-            if letters != set(named):
-                raise ValueError(f"the command names {sorted(letters)}, the "
-                                 f"requirements {sorted(named)}")
+            check_named_letters(utterance, named)
             formula = formula_of(requirements)
         except ValueError as error:
             print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)

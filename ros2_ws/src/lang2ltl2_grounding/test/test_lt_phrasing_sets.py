@@ -21,6 +21,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     EVALUATED_FILES,
     NEW_COMPOSITIONS_FILE,
     PHRASING_VALIDATION_FILE,
+    check_named_letters,
     is_new,
     load_new_phrasings,
     phrasings_by_prompt,
@@ -120,6 +121,12 @@ def test_a_command_is_new_unless_some_renaming_of_it_was_seen() -> None:
     assert is_new("go to b, then a", seen) and len(seen) == 1
     assert not is_new("go to a, then b", seen) and not is_new("Go to d. Then c", seen)
     assert is_new("go to a, then b, then c", seen) and len(seen) == 2
+
+
+def test_a_command_must_name_exactly_its_labelled_letters() -> None:
+    check_named_letters("go to b, then a", ["a", "b"])
+    with pytest.raises(ValueError, match=r"names \['a', 'b'\], its label \['b'\]"):
+        check_named_letters("take a left and visit b", ["b"])  # the article "a"
 
 
 def test_training_phrasings_are_well_formed_and_new() -> None:

@@ -44,12 +44,15 @@ from lang2ltl2_grounding.core.lt.dataset import (
     load_dataset,
     mention_ordered,
     renamed_utterance,
+    symbols_in_order,
+    tokenize,
     utterance_split,
 )
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
     "author_rows",
+    "check_named_letters",
     "COMPOSITION_VALIDATION_FILE",
     "EVALUATED_FILES",
     "EvaluationResult",
@@ -218,6 +221,17 @@ def author_rows(items: Sequence[str]) -> Iterator[tuple[str, str, int, dict[str,
         with open(path, newline="", encoding="utf-8") as handle:
             for line, row in enumerate(csv.DictReader(handle), start=2):
                 yield author, path, line, row
+
+
+def check_named_letters(command: str, symbols: Sequence[str]) -> None:
+    """Raise ValueError unless the command's place letters are exactly ``symbols``.
+
+    A mismatch is mostly an article "a" read as a place; the helper authors' tools
+    (``tools/add_training_phrasings.py``, ``tools/build_composition_set.py``) leave such rows out.
+    """
+    letters = set(symbols_in_order(tokenize(command)))
+    if letters != set(symbols):
+        raise ValueError(f"the command names {sorted(letters)}, its label {sorted(symbols)}")
 
 
 def is_new(command: str, seen: set[str]) -> bool:
