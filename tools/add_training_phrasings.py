@@ -12,10 +12,14 @@ training phrasing already there, or an earlier row.
     python tools/add_training_phrasings.py --validation "prompt A, pattern definitions" AUTHOR=CSV
 
 ``--validation PROMPT`` appends to ``core/lt/data/phrasing_validation.csv`` instead (columns
-utterance, ltl in Spot infix, pattern, author, prompt), a set never trained on.
+utterance, ltl in Spot infix, pattern, author, prompt), a set never trained on; ``--test
+PROMPT`` to ``core/lt/data/checker_phrasings.csv``, a test set (same columns). Both also leave
+out a row that the shipped recipe's augmentation generates (``train.trained_commands``, some
+seconds): training excludes evaluated commands, so such a row would change the recipe's
+training data and no longer reproduce the shipped weights.
 
-Prompt F's four authors' files were added so (the files themselves are not kept: the training
-file has each command as written, with its author).
+Prompt F's four authors' files were added so, and prompt G's with ``--test`` (the files
+themselves are not kept: each set has each command as written, with its author).
 """
 
 from __future__ import annotations
@@ -30,6 +34,7 @@ def main() -> int:
     from apmdp_planner.core.ltl import prefix_to_infix
     from lang2ltl2_grounding.core.lt import dataset
     from lang2ltl2_grounding.core.lt.evaluate import (
+        CHECKER_PHRASINGS_FILE,
         PHRASING_VALIDATION_FILE,
         author_rows,
         check_named_letters,
@@ -37,21 +42,28 @@ def main() -> int:
         renamed_commands,
     )
     from lang2ltl2_grounding.core.lt.patterns import pattern_prefix
+    from lang2ltl2_grounding.core.lt.train import TrainingOptions, trained_commands
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
-    parser.add_argument("--validation", metavar="PROMPT", default=None,
-                        help="append to the phrasing validation set, with this prompt name")
+    into = parser.add_mutually_exclusive_group()
+    into.add_argument("--validation", metavar="PROMPT", default=None,
+                      help="append to the phrasing validation set, with this prompt name")
+    into.add_argument("--test", metavar="PROMPT", default=None,
+                      help="append to the checker phrasings (a test set), with this prompt name")
     args = parser.parse_args()
     seen = renamed_commands() | {
         dataset.renamed_utterance(e.utterance)
         for e in (*dataset.load_dataset(), *dataset.load_training_phrasings())}
-    if args.validation is None:
+    prompt = args.validation or args.test
+    generated: set[str] = set()
+    if prompt is None:
         target, fields = dataset.TRAINING_PHRASINGS_FILE, ["utterance", "pattern", "symbols",
                                                            "count", "author"]
     else:
-        target, fields = PHRASING_VALIDATION_FILE, ["utterance", "ltl", "pattern", "author",
-                                                    "prompt"]
+        target = PHRASING_VALIDATION_FILE if args.test is None else CHECKER_PHRASINGS_FILE
+        fields = ["utterance", "ltl", "pattern", "author", "prompt"]
+        generated = trained_commands(TrainingOptions())
     rows = []
     for author, path, line, row in author_rows(args.inputs):
         utterance = row["utterance"].strip()
@@ -64,14 +76,22 @@ def main() -> int:
         except (KeyError, ValueError) as error:
             print(f"left out {path}:{line}: {error}: {utterance!r}", file=sys.stderr)
             continue
+        if dataset.renamed_utterance(utterance) in generated:
+            print(f"left out {path}:{line}: a dataset row or trained on by the shipped "
+                  f"recipe: {utterance!r}",
+                  file=sys.stderr)
+            continue
         if not is_new(utterance, seen):
             print(f"left out {path}:{line}: a duplicate: {utterance!r}", file=sys.stderr)
             continue
         rows.append({"utterance": utterance, "pattern": row["pattern"], "author": author,
                      "symbols": " ".join(symbols), "count": count_text,
-                     "ltl": prefix_to_infix(prefix), "prompt": args.validation})
+                     "ltl": prefix_to_infix(prefix), "prompt": prompt})
+    fresh = not target.exists()
     with target.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=fields, extrasaction="ignore")
+        if fresh:
+            writer.writeheader()
         writer.writerows(rows)
     print(f"appended {len(rows)} rows to {target}")
     return 0

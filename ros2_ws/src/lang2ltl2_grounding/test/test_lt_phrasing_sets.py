@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import re
 from collections import Counter
-from dataclasses import replace
 
 import pytest
 from apmdp_planner.core.ltl import atomic_propositions, conjuncts
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
 from lang2ltl2_grounding.core.lt.evaluate import (
+    CHECKER_PHRASINGS_FILE,
     COMPOSITION_VALIDATION_FILE,
     EVALUATED_FILES,
     NEW_COMPOSITIONS_FILE,
@@ -28,17 +28,13 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     renamed_commands,
 )
 from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
-from lang2ltl2_grounding.core.lt.train import (
-    TrainingOptions,
-    augmented_copy,
-    evaluated_utterances,
-    training_split,
-)
+from lang2ltl2_grounding.core.lt.train import TrainingOptions, trained_commands, training_split
 
 PHRASING_FILES = EVALUATED_FILES
 #: What recipes are chosen on, and the test set written after the shipped recipe: never
 #: trained on, not even before training's exclusion.
-UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
+UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE,
+                   CHECKER_PHRASINGS_FILE)
 
 
 def assert_formulas_use_the_named_symbols(examples: list[lt_dataset.Example]) -> None:
@@ -91,20 +87,27 @@ def test_the_new_compositions_conjoin_two_or_three_requirements() -> None:
     assert all(len(conjuncts(e.infix)) >= 2 for e in examples)
 
 
+def test_the_checker_phrasings_cover_every_pattern_for_each_author() -> None:
+    (prompt, authors), = phrasings_by_prompt(CHECKER_PHRASINGS_FILE).items()
+    assert prompt.startswith("prompt G") and len(authors) == 4
+    for examples in authors.values():  # 10 per pattern written, a few left out as duplicates
+        counts = Counter(e.pattern for e in examples)
+        assert set(counts) == set(PATTERNS) and min(counts.values()) >= 5, counts
+    assert len(load_new_phrasings(CHECKER_PHRASINGS_FILE)) == 554
+
+
+@pytest.fixture(scope="module")
+def trained_without_exclusion() -> set[str]:
+    """The shipped recipe's commands (with the training phrasings) had it excluded none of the
+    untrained files: the slow part (about 15 s), made once for all of them."""
+    return trained_commands(TrainingOptions(), [e.utterance for path in UNTRAINED_FILES
+                                                for e in load_new_phrasings(path)])
+
+
 @pytest.mark.parametrize("path", UNTRAINED_FILES, ids=lambda path: path.name)
-def test_no_validation_command_is_trained_on(path) -> None:  # noqa: ANN001
-    options = TrainingOptions()
-    split = training_split(options)  # with the training phrasings, as shipped
+def test_no_validation_command_is_trained_on(path, trained_without_exclusion) -> None:  # noqa: ANN001
     validation = load_new_phrasings(path)
-    excluded = {e.utterance for e in validation}
-    held_out = [text for text in evaluated_utterances(split) if text not in excluded]
-    trained = {lt_dataset.renamed_utterance(example.utterance)
-               for example in (*lt_dataset.load_dataset(), *split.train)}
-    for member in range(options.members):
-        member_options = replace(options, seed=options.seed + member)  # as train_member seeds
-        for pool in range(options.augmentation_pools):
-            pairs = augmented_copy(member_options, split, pool, held_out)
-            trained.update(lt_dataset.renamed_utterance(text) for text, _ in pairs)
+    trained = trained_without_exclusion
     others = {lt_dataset.renamed_utterance(e.utterance) for other in PHRASING_FILES
               if other != path for e in load_new_phrasings(other)}
     # A failure here after a change of the augmentation: the exclusion now drops these, so

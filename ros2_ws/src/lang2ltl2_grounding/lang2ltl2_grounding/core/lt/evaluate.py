@@ -9,8 +9,9 @@ Splits (``lang2ltl2 lt eval --split ...``):
   split's train part only), next to the retrieval baseline (nearest training command's formula,
   symbols substituted).
 * ``new``: the hand-written new phrasings of ``data/new_phrasings.csv``, the independent ones
-  of ``data/independent_phrasings.csv`` and the compositions of ``data/new_compositions.csv``
-  (none ever trained on), with the shipped model.
+  of ``data/independent_phrasings.csv``, the checker phrasings of
+  ``data/checker_phrasings.csv`` (in all and per author) and the compositions of
+  ``data/new_compositions.csv`` (none ever trained on), with the shipped model.
 * ``validation`` (not in ``all``): what to choose a recipe on without reading any test set: the
   utterance split's validation rows and ``VALIDATION_COMPOSITIONS`` conjunctions of two of them
   (``dataset.compose``, fixed seed; training's epoch choice draws its own), with the model
@@ -53,6 +54,7 @@ from lang2ltl2_grounding.core.types import Translation
 __all__ = [
     "author_rows",
     "check_named_letters",
+    "CHECKER_PHRASINGS_FILE",
     "COMPOSITION_VALIDATION_FILE",
     "EVALUATED_FILES",
     "EvaluationResult",
@@ -108,10 +110,19 @@ COMPOSITION_VALIDATION_FILE = NEW_PHRASINGS_FILE.with_name("composition_validati
 #: formula the conjunction of their ``patterns.pattern_prefix`` formulas
 #: (``tools/build_composition_set.py``, which also lists the rows left out).
 NEW_COMPOSITIONS_FILE = NEW_PHRASINGS_FILE.with_name("new_compositions.csv")
+#: Commands for the 15 patterns written the way a checker of the translator would (prompt G,
+#: ``docs/phrasing_prompts/prompt_g_translator_checker.md``: the formulas in words and runs,
+#: easy and hard commands mixed), by four more authors (agents that saw no file of the
+#: project), 10 per pattern each, written after the shipped models were chosen: a test set,
+#: never chosen on, never trained on, and none of its commands among the shipped recipe's
+#: augmented training data (``train.trained_commands``). Labelled as (pattern, symbols,
+#: count), the formula built by ``patterns.pattern_prefix`` (``tools/add_training_phrasings.py
+#: --test``, which lists the rows left out).
+CHECKER_PHRASINGS_FILE = NEW_PHRASINGS_FILE.with_name("checker_phrasings.csv")
 #: Every file of written commands that is evaluated: none is ever trained on.
 EVALUATED_FILES: tuple[Path, ...] = (
     NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE, PHRASING_VALIDATION_FILE,
-    COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE)
+    COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE, CHECKER_PHRASINGS_FILE)
 #: Weights trained on the formula-holdout split's train part (for that split's evaluation only).
 FORMULA_CHECKPOINT_NAME = "lt_model_formula_holdout.pt"
 #: Conjunctions of two commands of the validation (or test) part that ``--split
@@ -413,9 +424,10 @@ def run_evaluation(
                                 load_new_phrasings()))
         results.append(evaluate("independent phrasings (embedded)", translator.translate_batch,
                                 load_new_phrasings(INDEPENDENT_PHRASINGS_FILE)))
-        new_compositions = _scored_by_author("new compositions", NEW_COMPOSITIONS_FILE,
-                                             translator.translate_batch)
-        for prompt, parts in new_compositions.items():
-            results.append(combine(f"new compositions, {prompt} (embedded)", parts))
-            results.extend(parts)
+        for label, path in (("checker phrasings", CHECKER_PHRASINGS_FILE),
+                            ("new compositions", NEW_COMPOSITIONS_FILE)):
+            for prompt, parts in _scored_by_author(label, path,
+                                                   translator.translate_batch).items():
+                results.append(combine(f"{label}, {prompt} (embedded)", parts))
+                results.extend(parts)
     return results

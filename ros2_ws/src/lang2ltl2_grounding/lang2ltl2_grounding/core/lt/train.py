@@ -75,6 +75,7 @@ __all__ = [
     "save_checkpoint",
     "train",
     "train_member",
+    "trained_commands",
     "training_split",
     "write_checksum",
 ]
@@ -152,6 +153,30 @@ def augmented_copy(options: TrainingOptions, split: lt_dataset.Split, pool: int,
         # the formula-holdout split's test formulas must not come in by the generator
         exclude_formulas=lt_dataset.HELD_OUT_FORMULAS if options.split == "formula" else (),
     )
+
+
+def trained_commands(options: TrainingOptions, unexcluded: Sequence[str] = ()) -> set[str]:
+    """Return every command a recipe trains on, symbols renamed by first mention.
+
+    The dataset's rows, the split's train part (with the training phrasings) and every
+    member's augmented copies, as if training's exclusion (``evaluated_utterances``) did not
+    hold the commands ``unexcluded``. A written command to evaluate on must be none of these,
+    even before that exclusion: then excluding it drops nothing, and the recipe's training
+    data (so its weights) stay as they were (``tools/add_training_phrasings.py``, which adds
+    evaluated rows, and ``test_lt_phrasing_sets.py``, which checks them). Takes about a
+    quarter of a minute (the augmentation is generated, no model is run).
+    """
+    split = training_split(options)
+    skipped = set(unexcluded)
+    held_out = [text for text in evaluated_utterances(split) if text not in skipped]
+    trained = {lt_dataset.renamed_utterance(example.utterance)
+               for example in (*load_dataset(), *split.train)}
+    for member in range(options.members):
+        member_options = replace(options, seed=options.seed + member)  # as train_member seeds
+        for pool in range(options.augmentation_pools):
+            trained.update(lt_dataset.renamed_utterance(text)
+                           for text, _ in augmented_copy(member_options, split, pool, held_out))
+    return trained
 
 
 def build_source_vocabulary(examples: Sequence[Example]) -> Vocabulary:
