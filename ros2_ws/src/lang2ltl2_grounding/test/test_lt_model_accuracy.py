@@ -26,6 +26,7 @@ from apmdp_planner.core.ltl import are_equivalent, atomic_propositions, rename_p
 from lang2ltl2_grounding.core.errors import ModelFileError, TranslationError
 from lang2ltl2_grounding.core.lt.dataset import SYMBOLS, load_dataset, tokenize, utterance_split
 from lang2ltl2_grounding.core.lt.evaluate import (
+    CHECKER_PHRASINGS_FILE,
     COMPOSITION_VALIDATION_FILE,
     INDEPENDENT_PHRASINGS_FILE,
     NEW_COMPOSITIONS_FILE,
@@ -54,6 +55,8 @@ INDEPENDENT_PHRASINGS_FLOOR = 0.973
 TEST_COMPOSITIONS_FLOOR = 0.915
 #: One command under the measured 92/100 of prompt E's compositions.
 NEW_COMPOSITIONS_FLOOR = 0.91
+#: One command under the measured 542/554 of prompt G's checker phrasings (target 0.95).
+CHECKER_PHRASINGS_FLOOR = 0.976
 
 
 @pytest.fixture(scope="module")
@@ -125,6 +128,14 @@ def test_new_compositions_accuracy(translator: EmbeddedTranslator) -> None:
     result = evaluate("new compositions", translator.translate_batch, compositions)
     assert result.total == 100
     assert result.accuracy >= NEW_COMPOSITIONS_FLOOR, result.failures
+
+
+def test_checker_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
+    """Prompt G's 554 commands, by four authors who wrote after these models were chosen."""
+    checker = load_new_phrasings(CHECKER_PHRASINGS_FILE)
+    result = evaluate("checker phrasings", translator.translate_batch, checker)
+    assert result.total == 554 and len(result.per_pattern) == 15
+    assert result.accuracy >= CHECKER_PHRASINGS_FLOOR, result.failures
 
 
 def test_independent_phrasings_accuracy(translator: EmbeddedTranslator) -> None:
