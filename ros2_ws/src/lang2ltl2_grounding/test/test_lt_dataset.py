@@ -16,6 +16,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
     clause_breaks,
     default_data_dir,
     formula_split,
+    is_consistent,
     load_dataset,
     renamed_utterance,
     split_first_sentence,
@@ -23,6 +24,8 @@ from lang2ltl2_grounding.core.lt.dataset import (
     tokenize,
     utterance_split,
 )
+from lang2ltl2_grounding.core.lt.evaluate import answerable, evaluate, format_table
+from lang2ltl2_grounding.core.types import Translation
 
 
 @pytest.fixture(scope="module")
@@ -55,6 +58,18 @@ def test_utterance_split_has_no_leakage(examples, seed: int) -> None:  # noqa: A
     assert len(split.train) + len(split.validation) + len(split.test) == len(examples)
     assert 0.09 < len(test) / 1087 < 0.11
     assert utterance_split(examples, seed).test == split.test  # fixed
+
+
+def test_the_unanswerable_rows_set_each_test_part_a_ceiling(examples) -> None:  # noqa: ANN001
+    assert [e.utterance for e in examples if not answerable(e)] == [
+        e.utterance for e in examples if not is_consistent(e)]
+    unanswerable = [sum(not answerable(e) for e in utterance_split(examples, seed).test)
+                    for seed in SEEDS]
+    assert unanswerable == [1, 2, 1, 0, 1]  # lt eval prints each seed's ceiling
+    test = utterance_split(examples, 0).test
+    result = evaluate("seed 0 test", lambda commands: [Translation("G !a")] * len(commands), test)
+    assert result.unanswerable == 1
+    assert "ceiling, seed 0 test: 116/117 (99.15%)" in format_table([result])
 
 
 def test_seeds_give_different_splits(examples) -> None:  # noqa: ANN001

@@ -52,6 +52,7 @@ from lang2ltl2_grounding.core.lt.dataset import (
 from lang2ltl2_grounding.core.types import Translation
 
 __all__ = [
+    "answerable",
     "author_rows",
     "check_named_letters",
     "CHECKER_PHRASINGS_FILE",
@@ -144,6 +145,9 @@ class EvaluationResult:
     #: Confidence of each translated answer, right and wrong (refusals have none).
     right_confidences: list[float] = field(default_factory=list)
     wrong_confidences: list[float] = field(default_factory=list)
+    #: Examples whose formula's places are not exactly the command's (``answerable``): no
+    #: translator that uses exactly the command's places gets them right.
+    unanswerable: int = 0
 
     @property
     def accuracy(self) -> float:
@@ -176,6 +180,16 @@ def equivalent(predicted: str, gold: str) -> bool:
         return False
 
 
+def answerable(example: Example) -> bool:
+    """Whether the example's formula names exactly the places its command names.
+
+    Not so for four rows of the dataset ("you must avoid b only after you go to b" with a
+    formula over a and b; ``dataset.is_consistent``): their ``lt eval`` ceiling is below 100%.
+    """
+    named = set(symbols_in_order(tokenize(example.utterance)))
+    return set(atomic_propositions(example.infix)) == named
+
+
 def evaluate(
     name: str,
     translate_batch: Callable[[list[str]], list[Translation | TranslationError]],
@@ -196,6 +210,7 @@ def evaluate(
         counts = result.per_pattern.setdefault(example.pattern, [0, 0])
         counts[1] += 1
         result.total += 1
+        result.unanswerable += not answerable(example)
         if ok:
             counts[0] += 1
             result.correct += 1
@@ -303,6 +318,7 @@ def combine(name: str, results: Sequence[EvaluationResult]) -> EvaluationResult:
     for result in results:
         combined.total += result.total
         combined.correct += result.correct
+        combined.unanswerable += result.unanswerable
         combined.right_confidences.extend(result.right_confidences)
         combined.wrong_confidences.extend(result.wrong_confidences)
         for pattern, (good, total) in result.per_pattern.items():
@@ -320,6 +336,12 @@ def format_table(results: Sequence[EvaluationResult], per_pattern: bool = True) 
     for result in results:
         lines.append(f"{result.name:{width}s} {result.correct:8d} {result.total:6d} "
                      f"{100 * result.accuracy:8.2f}%")
+    for result in results:
+        if result.unanswerable:
+            ceiling = result.total - result.unanswerable
+            lines.append(f"  ceiling, {result.name}: {ceiling}/{result.total} "
+                         f"({100 * ceiling / result.total:.2f}%): {result.unanswerable} "
+                         "formula(s) name places other than their command's")
     for result in results:
         if result.right_confidences and result.wrong_confidences:
             right = sorted(result.right_confidences)
