@@ -31,8 +31,8 @@ from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
 from lang2ltl2_grounding.core.lt.train import TrainingOptions, trained_commands, training_split
 
 PHRASING_FILES = EVALUATED_FILES
-#: What recipes are chosen on, and the test set written after the shipped recipe: never
-#: trained on, not even before training's exclusion.
+#: What recipes are chosen on, and the test sets written after the shipped recipe (new
+#: compositions, checker phrasings): never trained on, not even before training's exclusion.
 UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_COMPOSITIONS_FILE,
                    CHECKER_PHRASINGS_FILE)
 
@@ -98,8 +98,8 @@ def test_the_checker_phrasings_cover_every_pattern_for_each_author() -> None:
 
 @pytest.fixture(scope="module")
 def trained_without_exclusion() -> set[str]:
-    """The shipped recipe's commands (with the training phrasings) had it excluded none of the
-    untrained files: the slow part (about 15 s), made once for all of them."""
+    """What the shipped recipe (with the training phrasings) would train on if it excluded none
+    of the untrained files; the slow part (about 15 s), made once for all of them."""
     return trained_commands(TrainingOptions(), [e.utterance for path in UNTRAINED_FILES
                                                 for e in load_new_phrasings(path)])
 
