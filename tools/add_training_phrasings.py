@@ -55,7 +55,7 @@ def main() -> int:
     seen = renamed_commands() | {
         dataset.renamed_utterance(e.utterance)
         for e in (*dataset.load_dataset(), *dataset.load_training_phrasings())}
-    prompt = args.validation or args.test
+    prompt = args.validation if args.validation is not None else args.test
     generated: set[str] = set()
     if prompt is None:
         target, fields = dataset.TRAINING_PHRASINGS_FILE, ["utterance", "pattern", "symbols",
@@ -87,11 +87,8 @@ def main() -> int:
         rows.append({"utterance": utterance, "pattern": row["pattern"], "author": author,
                      "symbols": " ".join(symbols), "count": count_text,
                      "ltl": prefix_to_infix(prefix), "prompt": prompt})
-    fresh = not target.exists()
-    with target.open("a", newline="", encoding="utf-8") as handle:
+    with target.open("a", newline="", encoding="utf-8") as handle:  # exists: read above
         writer = csv.DictWriter(handle, fieldnames=fields, extrasaction="ignore")
-        if fresh:
-            writer.writeheader()
         writer.writerows(rows)
     print(f"appended {len(rows)} rows to {target}")
     return 0
