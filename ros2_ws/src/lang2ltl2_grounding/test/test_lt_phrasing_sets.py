@@ -13,7 +13,7 @@ import re
 from collections import Counter
 
 import pytest
-from apmdp_planner.core.ltl import atomic_propositions, conjuncts
+from apmdp_planner.core.ltl import conjuncts
 from lang2ltl2_grounding.core.lt import dataset as lt_dataset
 from lang2ltl2_grounding.core.lt.evaluate import (
     CHECKER_PHRASINGS_FILE,
@@ -21,13 +21,14 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     EVALUATED_FILES,
     NEW_COMPOSITIONS_FILE,
     PHRASING_VALIDATION_FILE,
+    answerable,
     check_named_letters,
     is_new,
     load_new_phrasings,
     phrasings_by_prompt,
     renamed_commands,
 )
-from lang2ltl2_grounding.core.lt.patterns import PATTERNS, SYMBOLS
+from lang2ltl2_grounding.core.lt.patterns import PATTERNS
 from lang2ltl2_grounding.core.lt.train import TrainingOptions, trained_commands, training_split
 
 PHRASING_FILES = EVALUATED_FILES
@@ -39,8 +40,7 @@ UNTRAINED_FILES = (PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE, NEW_CO
 
 def assert_formulas_use_the_named_symbols(examples: list[lt_dataset.Example]) -> None:
     for example in examples:
-        named = set(SYMBOLS) & set(lt_dataset.tokenize(example.utterance))
-        assert set(atomic_propositions(example.infix)) == named, example
+        assert answerable(example), example
 
 
 @pytest.mark.parametrize("path", PHRASING_FILES, ids=lambda path: path.name)
@@ -107,13 +107,13 @@ def trained_without_exclusion() -> set[str]:
 @pytest.mark.parametrize("path", UNTRAINED_FILES, ids=lambda path: path.name)
 def test_no_validation_command_is_trained_on(path, trained_without_exclusion) -> None:  # noqa: ANN001
     validation = load_new_phrasings(path)
-    trained = trained_without_exclusion
     others = {lt_dataset.renamed_utterance(e.utterance) for other in PHRASING_FILES
               if other != path for e in load_new_phrasings(other)}
+    seen = trained_without_exclusion | others
     # A failure here after a change of the augmentation: the exclusion now drops these, so
     # retrain the shipped weights (or leave the rows out of the set).
     assert not [e.utterance for e in validation
-                if lt_dataset.renamed_utterance(e.utterance) in trained | others]
+                if lt_dataset.renamed_utterance(e.utterance) in seen]
     assert len({lt_dataset.renamed_utterance(e.utterance) for e in validation}) == len(validation)
 
 
