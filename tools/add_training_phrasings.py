@@ -52,6 +52,10 @@ def main() -> int:
     into.add_argument("--test", metavar="PROMPT", default=None,
                       help="append to the checker phrasings (a test set), with this prompt name")
     args = parser.parse_args()
+    try:
+        inputs = author_rows(args.inputs)
+    except ValueError as error:
+        parser.error(str(error))
     seen = renamed_commands() | {
         dataset.renamed_utterance(e.utterance)
         for e in (*dataset.load_dataset(), *dataset.load_training_phrasings())}
@@ -65,7 +69,7 @@ def main() -> int:
         fields = ["utterance", "ltl", "pattern", "author", "prompt"]
         generated = trained_commands(TrainingOptions())
     rows = []
-    for author, path, line, row in author_rows(args.inputs):
+    for author, path, line, row in inputs:
         utterance = row["utterance"].strip()
         symbols = row["symbols"].split()
         count_text = (row.get("count") or "").strip()

@@ -70,11 +70,15 @@ def main() -> int:
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("inputs", nargs="+", help="AUTHOR=CSV, one per author")
     args = parser.parse_args()
+    try:
+        inputs = author_rows(args.inputs)
+    except ValueError as error:
+        parser.error(str(error))
     seen = {dataset.renamed_utterance(e.utterance) for e in dataset.load_dataset()}
     seen |= renamed_commands((NEW_PHRASINGS_FILE, INDEPENDENT_PHRASINGS_FILE,
                               PHRASING_VALIDATION_FILE, COMPOSITION_VALIDATION_FILE))
     rows = []
-    for author, path, line, row in author_rows(args.inputs):
+    for author, path, line, row in inputs:
         utterance = row["utterance"].strip()
         try:
             requirements = parse_requirements(row["requirements"])

@@ -22,6 +22,7 @@ from lang2ltl2_grounding.core.lt.evaluate import (
     NEW_COMPOSITIONS_FILE,
     PHRASING_VALIDATION_FILE,
     answerable,
+    author_rows,
     check_named_letters,
     is_new,
     load_new_phrasings,
@@ -130,6 +131,16 @@ def test_a_command_must_name_exactly_its_labelled_letters() -> None:
     check_named_letters("go to b, then a", ["a", "b"])
     with pytest.raises(ValueError, match=r"names \['a', 'b'\], its label \['b'\]"):
         check_named_letters("take a left and visit b", ["b"])  # the article "a"
+
+
+def test_author_files_are_checked_before_any_row_is_read(tmp_path) -> None:  # noqa: ANN001
+    written = tmp_path / "author.csv"
+    written.write_text("utterance,pattern,symbols,count\ngo to b,visit,b,\n", encoding="utf-8")
+    assert [row["utterance"] for *_, row in author_rows([f"first author={written}"])] == [
+        "go to b"]
+    for item in (str(written), f"={written}", f"first author={tmp_path / 'missing.csv'}"):
+        with pytest.raises(ValueError, match="is not AUTHOR=CSV with an existing CSV file"):
+            author_rows([f"first author={written}", item])
 
 
 def test_training_phrasings_are_well_formed_and_new() -> None:

@@ -238,12 +238,24 @@ def renamed_commands(paths: Sequence[Path] = EVALUATED_FILES) -> set[str]:
 
 
 def author_rows(items: Sequence[str]) -> Iterator[tuple[str, str, int, dict[str, str]]]:
-    """Yield (author, file, line, row) of each ``AUTHOR=CSV`` of a helper author's file.
+    """Return an iterator of (author, file, line, row) over each ``AUTHOR=CSV`` author's file.
 
     The input of ``tools/add_training_phrasings.py`` and ``tools/build_composition_set.py``.
+    Every item is checked at once, before any row is read: ValueError, saying which and what
+    to give, for an item without an author or whose file is not there.
     """
+    files = []
     for item in items:
-        author, _, path = item.partition("=")
+        author, separator, path = item.partition("=")
+        if not separator or not author.strip() or not Path(path).is_file():
+            raise ValueError(f"{item!r} is not AUTHOR=CSV with an existing CSV file; give "
+                             "e.g. 'third author, spoken requests=/tmp/author3.csv'")
+        files.append((author, path))
+    return _rows_of(files)
+
+
+def _rows_of(files: Sequence[tuple[str, str]]) -> Iterator[tuple[str, str, int, dict[str, str]]]:
+    for author, path in files:
         with open(path, newline="", encoding="utf-8") as handle:
             for line, row in enumerate(csv.DictReader(handle), start=2):
                 yield author, path, line, row
