@@ -4,6 +4,9 @@ std_msgs/Header header
 # The command and grounded formula this plan answers.
 string command
 string ltl
+# Sequence number of the /nl_command command this plan answers (GroundedLTL.sequence; 0 when the
+# plan came from a /plan_task call).
+uint64 sequence
 # False when the task is refused; reason then says why (and which part of the formula).
 bool feasible
 string reason

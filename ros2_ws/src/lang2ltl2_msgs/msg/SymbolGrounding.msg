@@ -10,3 +10,7 @@ string landmark_id
 float64 score
 # Top-k candidates considered for the figure, best first.
 LandmarkCandidate[] candidates
+# Close alternatives: the other candidates whose score is within the grounding node's
+# ambiguity margin of the chosen one, best first; empty when the choice is clear. The chosen
+# landmark is still grounded; an interface can ask "which cafe?" with these.
+LandmarkCandidate[] alternatives

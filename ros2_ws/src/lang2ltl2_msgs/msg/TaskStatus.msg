@@ -9,6 +9,9 @@ std_msgs/Header header
 uint8 state
 # The formula being executed.
 string ltl
+# The command being executed and its /nl_command sequence number (0: not from /nl_command).
+string command
+uint64 sequence
 # Waypoint the base is at (or last reached).
 string current_waypoint
 # Waypoints reached so far in this plan, in order.
