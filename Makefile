@@ -10,7 +10,9 @@ setup:  ## venv with pinned deps, ROS wheel path fix, colcon build (fast when no
 
 up: setup  ## start the whole node graph in the foreground; prints READY; Ctrl-C stops it
 	$(ENV) && python tools/launch_graph.py $(if $(MAP),--map $(MAP)) \
-	  $(if $(NAMESPACE),--namespace $(NAMESPACE)) $(foreach p,$(PARAMS),--param $(p))
+	  $(if $(NAMESPACE),--namespace $(NAMESPACE)) $(foreach p,$(PARAMS),--param $(p)) \
+	  $(if $(ZENOH_LISTEN),--zenoh-listen $(ZENOH_LISTEN)) \
+	  $(if $(ZENOH_CONNECT),--zenoh-connect $(ZENOH_CONNECT))
 
 demo: setup  ## start the graph, ground and execute one real command, print it all, shut down
 	$(ENV) && python tools/demo.py
@@ -26,6 +28,7 @@ lint: setup  ## ruff on everything, mypy on the ROS-free cores and the evaluatio
 	  ros2_ws/src/lang2ltl2_ltl/lang2ltl2_ltl \
 	  ros2_ws/src/semantic_map/semantic_map/core ros2_ws/src/apmdp_planner/apmdp_planner/core \
 	  ros2_ws/src/lang2ltl2_grounding/lang2ltl2_grounding/core \
+	  ros2_ws/src/lang2ltl2_zenoh/lang2ltl2_zenoh/core \
 	  ros2_ws/src/lang2ltl2_eval/lang2ltl2_eval
 
 bench: setup  ## benchmarks (not tests): planner timing table, lifted-translation latency

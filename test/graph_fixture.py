@@ -8,7 +8,7 @@ import subprocess
 import sys
 import threading
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +26,8 @@ class RunningGraph:
     launcher: subprocess.Popen[str]
     log_dir: Path
     ready_line: str
+    #: The launcher's output after READY (e.g. "READY again ..." after a node restart).
+    later_lines: list[str] = field(default_factory=list)
 
     def logs(self) -> str:
         """Return every node's log, for failure messages."""
@@ -46,17 +48,17 @@ def start_graph(log_dir: Path, extra_args: list[str] | None = None) -> RunningGr
         lines.append(line)
         if line.startswith("READY"):
             graph = RunningGraph(launcher, log_dir, line.strip())
-            threading.Thread(target=_drain, args=(launcher,), daemon=True).start()
+            threading.Thread(target=_drain, args=(graph,), daemon=True).start()
             return graph
     launcher.wait()
     logs = RunningGraph(launcher, log_dir, "").logs()
     raise RuntimeError(f"graph did not start: {''.join(lines)}\n{logs}")
 
 
-def _drain(launcher: subprocess.Popen[str]) -> None:
-    assert launcher.stdout is not None
-    for _ in launcher.stdout:
-        pass
+def _drain(graph: RunningGraph) -> None:
+    assert graph.launcher.stdout is not None
+    for line in graph.launcher.stdout:
+        graph.later_lines.append(line.strip())
 
 
 def stop_graph(graph: RunningGraph, timeout_s: float = 30.0) -> int:

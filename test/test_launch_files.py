@@ -111,7 +111,7 @@ def test_the_graph_launch_file_starts_the_graph_yaml_nodes(
     assert len(nodes) == 8
     _check_executables(nodes)
     _check_parameter_files(nodes)
-    assert _arguments(actions) == {"map_path", "namespace"}
+    assert _arguments(actions) == {"map_path", "namespace", "respawn"}
     (map_server,) = [n for n in nodes if n["name"] == "map_server"]
     assert _configured(map_server["parameters"][1]["map_path"]) == "map_path"
     for node in nodes:  # the package's ros__parameters file graph.yaml names, and a namespace
@@ -120,6 +120,7 @@ def test_the_graph_launch_file_starts_the_graph_yaml_nodes(
                     / entry["parameters"])
         assert node["parameters"][0] == str(expected)
         assert _configured(node["namespace"]) == "namespace"
+        assert _configured(node["respawn"]) == "respawn"  # as the launcher's --no-respawn
 
 
 def test_the_launcher_passes_the_same_parameter_files_and_the_namespace() -> None:

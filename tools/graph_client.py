@@ -23,6 +23,7 @@ class TopicRecorder:
     def __post_init__(self) -> None:
         import rclpy
         from lang2ltl2_ros.qos import STREAM_QOS
+        from lang2ltl2_ros.spinning import spinning
         from rclpy.executors import SingleThreadedExecutor
 
         self._context = rclpy.Context()
@@ -35,15 +36,8 @@ class TopicRecorder:
                 message_type, topic, lambda m, t=topic: self._store(t, m), STREAM_QOS)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self) -> None:
-        while self._context.ok():
-            try:
-                self._executor.spin_once(timeout_sec=0.1)
-            except Exception:  # noqa: BLE001 - shutting down
-                return
+        self._spinning = spinning(self._executor)
+        self._spinning.__enter__()
 
     def _store(self, topic: str, message: Any) -> None:
         with self._lock:
@@ -99,7 +93,6 @@ class TopicRecorder:
         """Shut the private context down."""
         import rclpy
 
-        self._executor.shutdown()
+        self._spinning.__exit__(None, None, None)  # loop joined, then the executor shut down
         self.node.destroy_node()
         rclpy.try_shutdown(context=self._context)
-        self._thread.join(timeout=5)

@@ -10,8 +10,17 @@ Only then does it print READY. SIGINT/SIGTERM (Ctrl-C) stop every node: SIGINT f
 SIGTERM, then SIGKILL; each child also gets SIGKILL if the launcher itself dies, so no orphan
 process is ever left.
 
+A node that exits while the graph runs is started again (``--no-respawn`` turns that off: the
+launcher then stops the whole graph), with the same command line and log file; the readiness
+handshake runs again and the launcher prints ``READY again (node restarted, N s)``. A node that
+dies ``RESPAWN_LIMIT`` times within ``RESPAWN_WINDOW_S`` is a crash loop: the graph stops.
+
 Usage: python tools/launch_graph.py [--map DIR] [--namespace NS] [--log-dir DIR]
-       [--param node.name:=value]...
+       [--param node.name:=value]... [--no-respawn]
+       [--zenoh-listen tcp/127.0.0.1:7447 | --zenoh-connect ENDPOINT,...]
+
+With a zenoh endpoint the graph also runs lang2ltl2_zenoh's zenoh_bridge (parameters from its
+config/zenoh_bridge.yaml), and READY waits until ground_command answers over zenoh too.
 """
 
 from __future__ import annotations
@@ -34,6 +43,9 @@ ROOT = Path(__file__).resolve().parents[1]
 INSTALL = ROOT / "ros2_ws" / "install"
 GRAPH_FILE = ROOT / "ros2_ws" / "src" / "lang2ltl2_grounding" / "config" / "graph.yaml"
 PR_SET_PDEATHSIG = 1
+#: A node restarted this many times within RESPAWN_WINDOW_S is crash-looping: stop the graph.
+RESPAWN_LIMIT = 5
+RESPAWN_WINDOW_S = 60.0
 
 
 @dataclass
@@ -44,6 +56,8 @@ class NodeProcess:
     command: list[str]
     process: subprocess.Popen[bytes] | None = None
     log: IO[bytes] | None = field(default=None, repr=False)
+    #: When (monotonic seconds) the launcher restarted this node.
+    restarts: list[float] = field(default_factory=list)
 
 
 def _die_with_parent() -> None:
@@ -126,17 +140,69 @@ def node_commands(map_path: str | None, params: list[str],
     return nodes
 
 
+def zenoh_bridge_command(listen: str, connect: str, namespace: str = "") -> NodeProcess:
+    """Return the zenoh_bridge node (lang2ltl2_zenoh) listening on / connecting to endpoints."""
+    from lang2ltl2_zenoh.core.errors import EndpointError
+    from lang2ltl2_zenoh.core.session import parse_endpoints
+
+    try:
+        parse_endpoints(f"{listen},{connect}")
+    except EndpointError as error:
+        raise SystemExit(f"launch_graph: {error}") from None
+    package = "lang2ltl2_zenoh"
+    command = [str(INSTALL / package / "lib" / package / "zenoh_bridge_node"), "--ros-args",
+               "-r", "__node:=zenoh_bridge"]
+    if namespace:
+        command += ["-r", f"__ns:={namespace}"]
+    command += ["--params-file", str(parameter_file(package, "zenoh_bridge.yaml"))]
+    for name, value in (("listen", listen), ("connect", connect)):
+        if value:  # (rcl refuses an empty -p value)
+            command += ["-p", f"{name}:={value}"]
+    return NodeProcess("zenoh_bridge", command)
+
+
 def start(nodes: list[NodeProcess], log_dir: Path | None) -> None:
     """Start every node process (output to the terminal, or to log_dir/<node>.log)."""
     for node in nodes:
-        output: Any = None
         if log_dir is not None:
             log_dir.mkdir(parents=True, exist_ok=True)
             node.log = open(log_dir / f"{node.name}.log", "wb")  # noqa: SIM115 - closed in stop
-            output = node.log
-        node.process = subprocess.Popen(
-            node.command, stdout=output, stderr=subprocess.STDOUT if output else None,
-            preexec_fn=_die_with_parent)
+        start_process(node)
+
+
+def start_process(node: NodeProcess) -> None:
+    """Start (or start again) one node's process, writing to its log when it has one."""
+    output: Any = node.log
+    node.process = subprocess.Popen(
+        node.command, stdout=output, stderr=subprocess.STDOUT if output else None,
+        preexec_fn=_die_with_parent)
+
+
+def respawn_dead(nodes: list[NodeProcess]) -> list[NodeProcess]:
+    """Start again every node whose process exited; return them (none: all alive).
+
+    Raises SystemExit when a node is crash-looping (``RESPAWN_LIMIT`` restarts within
+    ``RESPAWN_WINDOW_S``): restarting it again would not help.
+    """
+    restarted = []
+    for node in nodes:
+        if node.process is None or node.process.poll() is None:
+            continue
+        now = time.monotonic()
+        node.restarts = [t for t in node.restarts if now - t < RESPAWN_WINDOW_S] + [now]
+        if len(node.restarts) > RESPAWN_LIMIT:
+            raise SystemExit(
+                f"launch_graph: node {node.name} exited {RESPAWN_LIMIT + 1} times within "
+                f"{RESPAWN_WINDOW_S:.0f} s (last code {node.process.returncode}); stopping the "
+                "graph, see its log")
+        print(f"launch_graph: node {node.name} exited with code {node.process.returncode}; "
+              "restarting it", file=sys.stderr, flush=True)
+        if node.log is not None:
+            node.log.write(f"\n== launch_graph: restarting {node.name}\n".encode())
+            node.log.flush()
+        start_process(node)
+        restarted.append(node)
+    return restarted
 
 
 def stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
@@ -160,10 +226,12 @@ def stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
             node.log.close()
 
 
-def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "") -> float:
+def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
+               respawn: bool = False) -> float:
     """Block until the graph answers /ground_command; return seconds taken.
 
-    Raises SystemExit naming the node that died or the service that never came up.
+    Raises SystemExit naming the node that died (``respawn``: it is started again instead) or
+    the service that never came up.
     """
     import rclpy
     from lang2ltl2_msgs.srv import GetMap, GroundCommand, GroundReferringExpressions
@@ -173,6 +241,9 @@ def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "") 
     probe = rclpy.create_node("launch_graph_readiness")
     try:
         def alive_or_exit() -> None:
+            if respawn:
+                respawn_dead(nodes)
+                return
             for node in nodes:
                 if node.process is not None and node.process.poll() is not None:
                     raise SystemExit(
@@ -223,10 +294,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--namespace", default="",
                         help="run the whole graph under /NAMESPACE (one robot), e.g. spot1")
     parser.add_argument("--ready-timeout", type=float, default=120.0)
+    parser.add_argument("--respawn", action=argparse.BooleanOptionalAction, default=True,
+                        help="start a node again when it exits while the graph runs "
+                             "(default: on; --no-respawn stops the graph instead)")
+    parser.add_argument("--zenoh-listen", default="",
+                        help="also run the zenoh bridge, listening on e.g. tcp/127.0.0.1:7447")
+    parser.add_argument("--zenoh-connect", default="",
+                        help="also run the zenoh bridge, connecting to these endpoints")
     args = parser.parse_args(argv)
     check_network_rule()
     namespace = normalize_namespace(args.namespace)
     nodes = node_commands(args.map, args.param, namespace)
+    if args.zenoh_listen or args.zenoh_connect:
+        nodes.append(zenoh_bridge_command(args.zenoh_listen, args.zenoh_connect, namespace))
 
     def on_signal(signum: int, _frame: Any) -> None:
         raise KeyboardInterrupt
@@ -237,17 +317,33 @@ def main(argv: list[str] | None = None) -> int:
     try:
         start(nodes, args.log_dir)
         seconds = wait_ready(nodes, args.ready_timeout, namespace)
+        if args.zenoh_listen or args.zenoh_connect:  # and ground_command answers over zenoh
+            from lang2ltl2_zenoh.client import wait_until_served
+            from lang2ltl2_zenoh.core.errors import ZenohBridgeError
+
+            try:
+                seconds += wait_until_served(
+                    (args.zenoh_listen or args.zenoh_connect).split(","), namespace,
+                    args.ready_timeout)
+            except ZenohBridgeError as error:
+                raise SystemExit(f"launch_graph: {error}") from None
         where = f", namespace {namespace}" if namespace else ""
         print(f"READY ({len(nodes)} nodes, domain {os.environ['ROS_DOMAIN_ID']}{where}, "
               f"{seconds:.1f} s)", flush=True)
         while True:
+            if args.respawn:
+                restarted = respawn_dead(nodes)
+                if restarted:
+                    seconds = wait_ready(nodes, args.ready_timeout, namespace, respawn=True)
+                    names = ", ".join(node.name for node in restarted)
+                    print(f"READY again ({names} restarted, {seconds:.1f} s)", flush=True)
             for node in nodes:
                 assert node.process is not None
                 if node.process.poll() is not None:
                     print(f"launch_graph: node {node.name} exited with code "
                           f"{node.process.returncode}; stopping the graph", file=sys.stderr)
                     return 1
-            time.sleep(0.5)
+            time.sleep(0.1)
     except KeyboardInterrupt:
         return 0
     finally:

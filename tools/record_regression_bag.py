@@ -42,6 +42,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--name", default="grounding_regression")
     parser.add_argument("--commands", type=Path, default=DEFAULT_COMMANDS)
+    parser.add_argument("--gap-s", type=float, default=2.0,
+                        help="pause after each command's plan before the next command: replay "
+                             "keeps the recorded timing, and a command that arrives before the "
+                             "previous one is answered supersedes it (the latest command wins)")
     args = parser.parse_args()
     commands = [line.strip() for line in args.commands.read_text().splitlines()
                 if line.strip() and not line.startswith("#")]
@@ -82,6 +86,7 @@ def main() -> int:
             publisher.publish(String(data=command))
             plan = listener.wait_for("/plan", lambda m, c=command: m.command == c, 120)
             print(f"recorded {command!r}: feasible={plan.feasible} {plan.reason}")
+            time.sleep(args.gap_s)
         time.sleep(1.0)
     finally:
         recorder_process.send_signal(signal.SIGINT)

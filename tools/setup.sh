@@ -2,7 +2,8 @@
 # Set up the workspace on a fresh machine, fast and idempotent on a second run:
 #   1. a venv (.venv) with the pinned requirements (skipped when requirements.txt is unchanged),
 #   2. the fix for build-machine paths in the ROS 2 wheels' CMake files,
-#   3. a colcon build of ros2_ws (skipped when no source file changed).
+#   3. a colcon build of ros2_ws (skipped when no source file changed),
+#   4. the compiled MiniLM encoder in the cache folder (skipped when it is there).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
@@ -32,6 +33,8 @@ want="$(cat requirements.txt requirements/*.txt | sha256sum | cut -d' ' -f1)"
 if [ "$(cat "$stamp" 2>/dev/null || true)" != "$want" ]; then
   echo "setup: installing pinned requirements ($requirements)"
   pip install --disable-pip-version-check -q -r "$requirements"
+  # Packages whose declared deps would pull a second cv2 (see the file's comment).
+  pip install --disable-pip-version-check -q --no-deps -r requirements/no_deps.txt
   if [ ! -f "$system_ros" ]; then python tools/fix_ros_wheel_paths.py; fi
   echo "$want" > "$stamp"
 else
@@ -57,3 +60,9 @@ if [ "$(cat "$build_stamp" 2>/dev/null || true)" != "$sources" ]; then
 else
   echo "setup: ros2_ws build up to date (python sources are symlinked)"
 fi
+
+# The shared MiniLM encoder, compiled once (core/minilm.py), so that no process of the graph
+# imports transformers at start-up; a no-op (about a second) when it is already there.
+# shellcheck disable=SC1091
+(set +u; . ./env.sh && python -m lang2ltl2_grounding.core.minilm) \
+  || echo "setup: could not compile MiniLM now; the first process that needs it will" >&2

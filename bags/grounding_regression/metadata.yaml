@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 1405592098
+    nanoseconds: 17516314664
   files:
   - duration:
-      nanoseconds: 1405592098
+      nanoseconds: 17516314664
     message_count: 24
     path: grounding_regression.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797161672095975610
+      nanoseconds_since_epoch: 1798035497863889291
   message_count: 24
   relative_file_paths:
   - grounding_regression.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1797161672095975610
+    nanoseconds_since_epoch: 1798035497863889291
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 8
@@ -64,7 +64,7 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: lang2ltl2_msgs/msg/GroundedLTL
       type_description_hash: 
-        RIHS01_d2451d11bd0a078e7a12067a603a05c66d44aa951f341d90d9d0f06945c1816d
+        RIHS01_a309d1e1f6c0d06d395e08443789e3054b68840574615b3ed5b3d464823b4aaf
   - message_count: 8
     topic_metadata:
       name: /plan
@@ -87,5 +87,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: lang2ltl2_msgs/msg/Plan
       type_description_hash: 
-        RIHS01_36db7f7f924f83887eeadcef11224ce731f7bb43def5a813d97c04802350330a
+        RIHS01_c91b30dd0ea8a7ae0a9b374141af3ebe47c6e0a4137fe537f3f4bd4dcce2293e
   version: 9

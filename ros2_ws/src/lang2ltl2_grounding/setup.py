@@ -33,5 +33,9 @@ setup(
             "spg_node = lang2ltl2_grounding.nodes.spg_node:main",
             "grounding_node = lang2ltl2_grounding.nodes.grounding_node:main",
         ],
+        # `lang2ltl2 map caption --captioners remote` finds the vision captioner here.
+        "semantic_map.captioners": [
+            "remote = lang2ltl2_grounding.core.captioning:RemoteCaptioner",
+        ],
     },
 )

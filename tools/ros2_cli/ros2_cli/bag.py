@@ -409,14 +409,45 @@ def _format_time(nanoseconds: int) -> str:
     return f'{stamp}.{rest:09d} ({seconds}.{rest:09d})'
 
 
+#: What to do about a bag that cannot be read, appended to every such error.
+_BROKEN_BAG_ADVICE = ('the bag is truncated or corrupt; record it again, or restore it from '
+                      'a good copy')
+
+
+def _open_reader(bag_path: Path) -> Any:
+    """Return an open rosbags Reader of the bag; CliError naming what is broken otherwise.
+
+    Opening reads every storage file's header and summary, so a missing, truncated or
+    overwritten file is found here, before anything is printed or published.
+    """
+    from rosbags.rosbag2 import Reader
+    from rosbags.rosbag2.errors import ReaderError
+
+    try:
+        reader = Reader(bag_path)
+        reader.open()
+    except ReaderError as error:
+        raise CliError(f"cannot read the bag '{bag_path}': {str(error).rstrip('.')}; "
+                       f'{_BROKEN_BAG_ADVICE}') from error
+    except (OSError, ValueError, KeyError, EOFError) as error:
+        raise CliError(f"cannot read the bag '{bag_path}' ({type(error).__name__}: {error}); "
+                       f'{_BROKEN_BAG_ADVICE}') from error
+    return reader
+
+
 def info_main(args: argparse.Namespace) -> int:
-    """``ros2 bag info DIR``, laid out like rosbag2's."""
+    """``ros2 bag info DIR``, laid out like rosbag2's; a broken bag is an error, not a table."""
     bag_path = Path(args.bag_path)
     info = _load_metadata(bag_path)
+    _open_reader(bag_path).close()
     files = list(info.get('relative_file_paths') or [])
     size = sum((bag_path / name).stat().st_size for name in files if (bag_path / name).exists())
-    start = int(info['starting_time']['nanoseconds_since_epoch'])
-    duration = int(info['duration']['nanoseconds'])
+    try:
+        start = int(info['starting_time']['nanoseconds_since_epoch'])
+        duration = int(info['duration']['nanoseconds'])
+    except (KeyError, TypeError, ValueError) as error:
+        raise CliError(f"{bag_path / 'metadata.yaml'} lacks the bag's times ({error!r}); "
+                       f'{_BROKEN_BAG_ADVICE}') from error
     label = '{:<19}'.format
     print()
     print(label('Files:') + ('\n' + ' ' * 19).join(files))
@@ -462,18 +493,13 @@ def play_main(args: argparse.Namespace) -> int:
     """``ros2 bag play DIR [--topics ...] [-r RATE] [-l]``: original timing scaled by rate."""
     from rclpy.duration import Duration
     from rclpy.qos import ReliabilityPolicy
-    from rosbags.rosbag2 import Reader
     from rosbags.rosbag2.errors import ReaderError
 
     if args.rate <= 0:
         raise CliError(f'--rate must be positive; got {args.rate:g}')
     bag_path = Path(args.bag_path)
     _load_metadata(bag_path)
-    try:
-        reader = Reader(bag_path)
-        reader.open()
-    except ReaderError as error:
-        raise CliError(f"cannot open the bag '{bag_path}': {error}") from error
+    reader = _open_reader(bag_path)
     stop = ros_session.STOP
     try:
         connections = [each for each in reader.connections
@@ -514,19 +540,24 @@ def play_main(args: argparse.Namespace) -> int:
             played = 0
             while not stop:
                 wall_start = time.monotonic()
-                for connection, timestamp, data in reader.messages(connections=connections,
-                                                                   start=bag_start):
-                    due = wall_start + (timestamp - bag_start) / 1e9 / args.rate
-                    ros_session.spin_for(node, max(0.0, due - time.monotonic()))
-                    if stop or not node.context.ok():
-                        break
-                    publisher = publishers[connection.topic]
-                    publisher.publish(bytes(data))
-                    played += 1
-                    if args.wait_for_all_acked >= 0 and \
-                            publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
-                        publisher.wait_for_all_acked(
-                            Duration(nanoseconds=args.wait_for_all_acked * 1_000_000))
+                try:
+                    for connection, timestamp, data in reader.messages(connections=connections,
+                                                                       start=bag_start):
+                        due = wall_start + (timestamp - bag_start) / 1e9 / args.rate
+                        ros_session.spin_for(node, max(0.0, due - time.monotonic()))
+                        if stop or not node.context.ok():
+                            break
+                        publisher = publishers[connection.topic]
+                        publisher.publish(bytes(data))
+                        played += 1
+                        if args.wait_for_all_acked >= 0 and \
+                                publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
+                            publisher.wait_for_all_acked(
+                                Duration(nanoseconds=args.wait_for_all_acked * 1_000_000))
+                except (ReaderError, ValueError, KeyError, EOFError) as error:
+                    raise CliError(f"the bag '{bag_path}' broke off after {played} "
+                                   f'messages ({type(error).__name__}: {error}); '
+                                   f'{_BROKEN_BAG_ADVICE}') from error
                 if not args.loop:
                     break
             for publisher in publishers.values():

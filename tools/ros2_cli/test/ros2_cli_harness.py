@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -54,6 +53,7 @@ class RosHarness:
 
     def __init__(self) -> None:
         import rclpy
+        from lang2ltl2_ros.spinning import spinning
         from rclpy.executors import SingleThreadedExecutor
 
         self.context = rclpy.Context()
@@ -61,13 +61,8 @@ class RosHarness:
         self.node = rclpy.create_node(f'ros2_cli_test_{os.getpid()}', context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._running = True
-        self._thread.start()
-
-    def _spin(self) -> None:
-        while self._running and self.context.ok():
-            self.executor.spin_once(timeout_sec=0.05)
+        self._spinning = spinning(self.executor)
+        self._spinning.__enter__()
 
     def wait_for(self, condition: Callable[[], Any], timeout: float = 15.0) -> bool:
         """Poll ``condition`` until it is true or ``timeout`` passes."""
@@ -81,8 +76,6 @@ class RosHarness:
     def close(self) -> None:
         import rclpy
 
-        self._running = False
-        self._thread.join(timeout=5)
-        self.executor.shutdown(timeout_sec=1)
+        self._spinning.__exit__(None, None, None)  # loop joined, then the executor shut down
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)

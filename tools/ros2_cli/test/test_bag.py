@@ -215,3 +215,40 @@ def test_record_stops_cleanly_on_sigterm(ros: RosHarness, tmp_path: Path) -> Non
     assert again.returncode == 1 and 'already exists' in again.stderr
     not_a_bag = run_ros2('bag', 'info', str(tmp_path))
     assert not_a_bag.returncode == 1 and 'has no metadata.yaml' in not_a_bag.stderr
+
+
+REGRESSION_BAG = Path(__file__).resolve().parents[3] / 'bags' / 'grounding_regression'
+
+
+def _broken_copies(tmp_path: Path) -> dict[str, Path]:
+    """Copies of the regression bag, each broken one way: truncated, overwritten, missing."""
+    import shutil
+
+    copies = {}
+    for kind in ('truncated', 'overwritten', 'missing file', 'bad metadata'):
+        copy = tmp_path / kind.replace(' ', '_')
+        shutil.copytree(REGRESSION_BAG, copy)
+        storage = next(copy.glob('*.mcap'))
+        if kind == 'truncated':
+            storage.write_bytes(storage.read_bytes()[: storage.stat().st_size // 2])
+        elif kind == 'overwritten':
+            storage.write_bytes(b'not an mcap file ' * 64)
+        elif kind == 'missing file':
+            storage.unlink()
+        else:
+            (copy / 'metadata.yaml').write_text('rosbag2_bagfile_information:\n  version: 5\n')
+        copies[kind] = copy
+    return copies
+
+
+def test_broken_bags_get_a_clear_error_from_info_and_play(tmp_path: Path) -> None:
+    for kind, bag in _broken_copies(tmp_path).items():
+        for verb in ('info', 'play'):
+            result = run_ros2('bag', verb, str(bag), *(['--discovery-wait', '0']
+                                                       if verb == 'play' else []))
+            assert result.returncode == 1, (kind, verb, result.stdout, result.stderr)
+            assert 'Traceback' not in result.stderr, (kind, verb, result.stderr)
+            assert f"ros2 bag {verb}: error: cannot read the bag '{bag}'" in result.stderr, (
+                kind, verb, result.stderr)
+            assert 'truncated or corrupt' in result.stderr, (kind, verb, result.stderr)
+            assert 'Topic:' not in result.stdout, (kind, verb, result.stdout)

@@ -90,7 +90,7 @@ def test_topic_echo_once_of_a_latched_topic(ros: RosHarness) -> None:
     echoed = yaml.safe_load(result.stdout.split('---\n')[0])
     assert echoed['command'] == 'go to the bakery'
     assert echoed['groundings'] == [{'symbol': 'a', 'expression': '', 'landmark_id': 'bakery',
-                                     'score': 0.5, 'candidates': []}]
+                                     'score': 0.5, 'candidates': [], 'alternatives': []}]
     field = run_ros2('topic', 'echo', '--once', '/ros2_cli_test/latched',
                      'lang2ltl2_msgs/msg/GroundedLTL', '--field', 'ltl', '--timeout', '20')
     assert field.returncode == 0, field.stderr

@@ -35,13 +35,17 @@ TASK_STATES = {
 
 
 def plan_to_msg(result: PlanResult, command: str = "", ltl: str = "",
-                stamp: Time | None = None, frame_id: str = "map") -> Plan:
-    """Return the ``lang2ltl2_msgs/Plan`` of a PlanResult; ``ltl`` defaults to the result's."""
+                stamp: Time | None = None, frame_id: str = "map", sequence: int = 0) -> Plan:
+    """Return the ``lang2ltl2_msgs/Plan`` of a PlanResult; ``ltl`` defaults to the result's.
+
+    ``command`` and ``sequence`` are those of the GroundedLTL the plan answers.
+    """
     message = Plan()
     if stamp is not None:
         message.header.stamp = stamp
     message.header.frame_id = frame_id
     message.command = command
+    message.sequence = int(sequence)
     message.ltl = ltl or result.ltl
     message.feasible = bool(result.feasible)
     message.reason = result.reason
@@ -89,7 +93,8 @@ def graph_from_map_msg(message: SemanticMap) -> WaypointGraph:
 
 def status_msg(state: int, ltl: str = "", current_waypoint: str = "",
                visited: list[str] | None = None, automaton_state: int = -1,
-               progress: str = "", message: str = "", stamp: Time | None = None) -> TaskStatus:
+               progress: str = "", message: str = "", stamp: Time | None = None,
+               command: str = "", sequence: int = 0) -> TaskStatus:
     """Return a ``lang2ltl2_msgs/TaskStatus``."""
     status = TaskStatus()
     if stamp is not None:
@@ -102,6 +107,8 @@ def status_msg(state: int, ltl: str = "", current_waypoint: str = "",
     status.automaton_state = int(automaton_state)
     status.progress = progress
     status.message = message
+    status.command = command
+    status.sequence = int(sequence)
     return status
 
 
@@ -109,7 +116,8 @@ def execution_status_to_msg(status: ExecutionStatus, stamp: Time | None = None) 
     """Return the ``lang2ltl2_msgs/TaskStatus`` of the executor's status."""
     return status_msg(TASK_STATES[status.state], status.ltl, status.current_waypoint,
                       list(status.visited), status.automaton_state, status.progress,
-                      status.message, stamp=stamp)
+                      status.message, stamp=stamp, command=status.command,
+                      sequence=status.sequence)
 
 
 def pose_to_msg(x: float, y: float, stamp: Time | None = None,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 
@@ -18,6 +17,7 @@ from lang2ltl2_msgs.action import NavigateTo  # noqa: E402
 from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap, TaskStatus  # noqa: E402
 from lang2ltl2_msgs.srv import PlanTask, SetEdgeBlocked  # noqa: E402
 from lang2ltl2_ros.qos import MAP_QOS, STREAM_QOS  # noqa: E402
+from lang2ltl2_ros.spinning import spinning  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import MultiThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
@@ -79,18 +79,15 @@ def graph_nodes():
     executor = MultiThreadedExecutor(num_threads=6, context=context)
     for node in (planner, base, probe):
         executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
-    probe.map_publisher.publish(map_to_msg(grid_map(), include_images=False))
-    assert wait_for(lambda: planner.has_map and bool(probe.poses))
-    assert wait_for(lambda: planner._pose is not None)
-    assert wait_for(lambda: probe.grounded_publisher.get_subscription_count() > 0
-                    and probe.plan_publisher.get_subscription_count() > 1)
     try:
-        yield planner, base, probe
+        with spinning(executor):
+            probe.map_publisher.publish(map_to_msg(grid_map(), include_images=False))
+            assert wait_for(lambda: planner.has_map and bool(probe.poses))
+            assert wait_for(lambda: planner._pose is not None)
+            assert wait_for(lambda: probe.grounded_publisher.get_subscription_count() > 0
+                            and probe.plan_publisher.get_subscription_count() > 1)
+            yield planner, base, probe
     finally:
-        executor.shutdown(timeout_sec=5)
-        spinner.join(timeout=5)
         for node in (planner, base, probe):
             node.destroy_node()
         rclpy.shutdown(context=context)

@@ -265,3 +265,49 @@ def test_every_seed_uses_only_the_shipped_translator_s_held_out_commands(maps, i
         assert all(case.meta["lt_split_seed"] == SHIPPED_SPLIT_SEED for case in cases)
         assert [c.command for c in cases] != [c.command for c in generate_cases(
             maps["city2"], "city2", 0, index=indexes["city2"])]
+
+
+def test_image_references_come_from_the_builder_s_record(maps, indexes, seed0):
+    from dataclasses import replace
+
+    from lang2ltl2_eval.spatial.generate import drawn_objects
+    from semantic_map.core.cities import drawn_facts
+
+    for city in CITIES:
+        semantic_map, index = maps[city], indexes[city]
+        objects = [lm for lm in semantic_map.landmarks.values() if not lm.name]
+        assert objects and all(lm.tags == {} and lm.captions == () for lm in objects)
+        record = {i: f for i, f in drawn_facts(city).items() if f.image_kind == "object"}
+        assert index.drawn == {i: {"object": f.object_kind, "colour": f.colour}
+                               for i, f in record.items()}
+        for landmark_id, facts in record.items():
+            phrases = {d.phrase for d in index.describing[index.position[landmark_id]]}
+            assert f"{facts.colour} {facts.object_kind.replace('_', ' ')}" in phrases
+    image = [e for case in seed0["city4"] for e in case.expressions if e.modality == "image"]
+    assert len(image) > 20
+    for expression in image:  # every image reference names what the builder drew there
+        facts = drawn_facts("city4")[expression.figure_landmark]
+        assert facts.object_kind.replace("_", " ").split()[-1] in expression.figure.lower() or (
+            facts.object_kind == "bicycle" and "bike" in expression.figure.lower()) or (
+            facts.object_kind == "trash_can" and "bin" in expression.figure.lower()) or (
+            facts.object_kind == "fire_hydrant" and "hydrant" in expression.figure.lower())
+    # A map that is not the builder's city of that name is refused with the landmark named.
+    broken = replace(maps["city1"], landmarks={
+        i: lm for i, lm in maps["city1"].landmarks.items() if i != "blue_car"})
+    with pytest.raises(ValueError, match="'blue_car', the map has no such landmark"):
+        drawn_objects(broken)
+
+
+def test_evaluation_maps_are_captioned_from_pixels(tmp_path):
+    from lang2ltl2_eval.spatial.maps import load_or_build_map
+
+    semantic_map = load_or_build_map("city1", tmp_path)
+    bicycle = semantic_map.landmarks["red_bicycle"]
+    assert bicycle.tags == {} and {c.source for c in bicycle.captions} == {
+        "opencv:colour", "opencv:shape"}
+    assert "red" in bicycle.captions[0].text and "bicycle" not in bicycle.captions[0].text
+    store = semantic_map.landmarks["ruk_sushi_thai"]
+    assert ("a sign reading 'Ruk Sushi & Thai'", "ocr:rapidocr") in {
+        (c.text, c.source) for c in store.captions}
+    assert all(c.source != "rendered" for lm in semantic_map.landmarks.values()
+               for c in lm.captions)

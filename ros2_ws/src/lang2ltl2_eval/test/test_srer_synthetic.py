@@ -51,3 +51,18 @@ def test_examples_mark_spans_over_their_tokens_and_are_seeded(
         for start, end in example.spans:
             assert 0 <= start < end <= len(example.tokens)
         assert type(example).from_json(example.to_json()) == example
+
+
+def test_examples_carry_well_formed_role_tags(
+        generators: tuple[SyntheticGenerator, SyntheticGenerator]) -> None:
+    from lang2ltl2_grounding.core.srer.roles import ALLOWED, ROLE_TAGS, expressions_from_tags
+
+    train, _ = generators
+    roles_seen: set[str] = set()
+    for example in train.examples(400):
+        assert len(example.tags) == len(example.tokens)
+        index = [ROLE_TAGS.index(tag) for tag in example.tags]
+        assert all(ALLOWED[a, b] for a, b in zip(index, index[1:], strict=False))
+        assert [e.span for e in expressions_from_tags(example.tags)] == list(example.spans)
+        roles_seen.update(example.tags)
+    assert roles_seen == set(ROLE_TAGS)  # figure-less REs (B-R) and fillers (I-X) are drawn

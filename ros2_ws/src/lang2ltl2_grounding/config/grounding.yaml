@@ -62,3 +62,11 @@
     service_timeout_s: 30.0  # seconds to wait for each module node's answer
     top_k: 10                # landmark candidates kept per phrase (paper: 10)
     executor_threads: 4      # threads of the node's MultiThreadedExecutor
+    # Acceptance (core/acceptance.py): refuse a command unless every part clears its check;
+    # thresholds calibrated by `python -m lang2ltl2_eval.acceptance_calibration`.
+    min_translation_confidence: 0.84  # the lifted translation's confidence
+    min_grounding_similarity: 0.35    # each phrase's best landmark and each symbol's choice
+    require_verb: true                # a verb outside the places (refuses word soup)
+    require_word_phrases: true        # places are phrases of the command, made of words
+    server_check_period_s: 0.5  # a pending call checks its module node is still up
+    ambiguity_margin: 0.05   # candidates within this score of the chosen landmark are its alternatives

@@ -1,6 +1,7 @@
 """The grounding package's commands of ``lang2ltl2`` (ROS-free): ``ground`` and ``translate``.
 
     lang2ltl2 ground "COMMAND" --map DIR [--json] [--start WAYPOINT]
+    lang2ltl2 ground "COMMAND" --zenoh tcp/127.0.0.1:7447 [--json]   (a running graph's)
     lang2ltl2 translate "go to a and then b, and always avoid c" [--json] [--reading whole]
         [--backend embedded|remote --base-url URL --model NAME --api-key-env VAR]
     lang2ltl2 translate --batch FILE|-      one lifted command a line in; one JSON object a
@@ -45,16 +46,29 @@ def _register_ground(subparsers: argparse._SubParsersAction) -> None:
                         help="waypoint id of the robot (default: the map's first waypoint)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--top-k", type=int, default=10, help="candidates per phrase")
+    parser.add_argument("--ambiguity-margin", type=float, default=None,
+                        help="list the candidates scoring within this of a chosen landmark as "
+                             "its alternatives (default: the grounding node's default)")
+    parser.add_argument("--zenoh", metavar="ENDPOINT", default=None,
+                        help="ground on a running graph over zenoh instead of locally, e.g. "
+                             "tcp/127.0.0.1:7447 (its zenoh_bridge; no ROS needed here)")
+    parser.add_argument("--zenoh-namespace", default="",
+                        help="with --zenoh: the graph's namespace (lang2ltl2/NS/ground_command)")
     parser.set_defaults(func=_run_ground)
 
 
 def _run_ground(args: argparse.Namespace) -> int:
+    if args.zenoh:  # the ROS-free zenoh client lives in lang2ltl2_zenoh
+        from lang2ltl2_zenoh.client import run_ground
+
+        return run_ground(args)
     from semantic_map.core.errors import MapError
     from semantic_map.core.paths import bundled_map_path
     from semantic_map.core.storage import load_map
 
     from lang2ltl2_grounding.core.errors import GroundingError
     from lang2ltl2_grounding.core.factory import build_pipeline
+    from lang2ltl2_grounding.core.pipeline import DEFAULT_AMBIGUITY_MARGIN
 
     try:
         semantic_map = load_map(args.map or bundled_map_path())
@@ -67,7 +81,12 @@ def _run_ground(args: argparse.Namespace) -> int:
               f"{semantic_map.name!r}", file=sys.stderr)
         return 2
     waypoint = semantic_map.waypoints[start]
-    pipeline = build_pipeline(semantic_map, top_k=args.top_k)
+    margin = DEFAULT_AMBIGUITY_MARGIN if args.ambiguity_margin is None else args.ambiguity_margin
+    try:
+        pipeline = build_pipeline(semantic_map, top_k=args.top_k, ambiguity_margin=margin)
+    except ValueError as error:
+        print(f"lang2ltl2 ground: --ambiguity-margin: {error}", file=sys.stderr)
+        return 2
     try:
         result = pipeline.ground(args.command, robot_xy=(waypoint.x, waypoint.y))
     except GroundingError as error:
@@ -84,8 +103,9 @@ def _run_ground(args: argparse.Namespace) -> int:
     print(f"lifted LTL:     {result.lifted_ltl}")
     print(f"grounded LTL:   {result.ltl}")
     for grounding in result.groundings:
+        close = "".join(f", or {c.landmark_id} ({c.score:.3f})?" for c in grounding.alternatives)
         print(f"  {grounding.symbol} = {grounding.expression!r} -> {grounding.landmark_id} "
-              f"(score {grounding.score:.3f})")
+              f"(score {grounding.score:.3f}){close}")
     return 0
 
 

@@ -106,6 +106,7 @@ def grounding_to_msg(grounding: SymbolGrounding) -> SymbolGroundingMsg:
         landmark_id=grounding.landmark_id,
         score=float(grounding.score),
         candidates=[candidate_to_msg(c) for c in grounding.candidates],
+        alternatives=[candidate_to_msg(c) for c in grounding.alternatives],
     )
 
 
@@ -117,6 +118,7 @@ def grounding_from_msg(message: SymbolGroundingMsg) -> SymbolGrounding:
         landmark_id=message.landmark_id,
         score=float(message.score),
         candidates=tuple(candidate_from_msg(c) for c in message.candidates),
+        alternatives=tuple(candidate_from_msg(c) for c in message.alternatives),
     )
 
 
@@ -212,10 +214,15 @@ def grounded_ltl_msg(
     error: str = "",
     stamp: Time | None = None,
     frame_id: str = "map",
+    weakest_part: str = "",
 ) -> GroundedLTLMsg:
-    """Return the GroundedLTL message of a grounding result, or of a failure (result None)."""
+    """Return the GroundedLTL message of a grounding result, or of a failure (result None).
+
+    A result brings its ``confidence`` and ``weakest_part``; a failure has confidence 0 and
+    ``weakest_part`` the part that failed (a CommandRefusedError's, or "" when unknown).
+    """
     message = GroundedLTLMsg(command=command, success=result is not None and not error,
-                             error=error)
+                             error=error, weakest_part=weakest_part)
     message.header.frame_id = frame_id
     if stamp is not None:
         message.header.stamp = stamp
@@ -226,4 +233,6 @@ def grounded_ltl_msg(
         message.spatial_predicates = predicates_to_msg(result.predicates)
         message.groundings = [grounding_to_msg(g) for g in result.groundings]
         message.map_name = result.map_name
+        message.confidence = float(result.confidence)
+        message.weakest_part = result.weakest_part
     return message

@@ -14,6 +14,11 @@ from typing import Any
 
 from lang2ltl2_ros.parameters import describe
 
+from lang2ltl2_grounding.core.acceptance import (
+    DEFAULT_MIN_GROUNDING_SIMILARITY,
+    DEFAULT_MIN_TRANSLATION_CONFIDENCE,
+    AcceptancePolicy,
+)
 from lang2ltl2_grounding.core.embeddings import (
     DEFAULT_CACHE_DIR,
     EmbeddingCache,
@@ -22,7 +27,7 @@ from lang2ltl2_grounding.core.embeddings import (
 )
 from lang2ltl2_grounding.core.reg import DEFAULT_MIN_SIMILARITY, LandmarkRanker
 
-__all__ = ["BackendParameters", "RankerParameters"]
+__all__ = ["AcceptanceParameters", "BackendParameters", "RankerParameters"]
 
 
 @dataclass(frozen=True)
@@ -74,3 +79,31 @@ class RankerParameters(BackendParameters):
         return LandmarkRanker(
             semantic_map.landmarks, embedder, min_similarity=self.min_similarity,
             map_name=semantic_map.name, text_mode=self.text_mode, cache=cache)
+
+
+@dataclass(frozen=True)
+class AcceptanceParameters:
+    """When the grounding node stands behind a command (core/acceptance.py); else it refuses.
+
+    The thresholds' defaults are calibrated on held-out data
+    (``python -m lang2ltl2_eval.acceptance_calibration`` prints the calibration).
+    """
+
+    min_translation_confidence: float = field(
+        default=DEFAULT_MIN_TRANSLATION_CONFIDENCE, metadata=describe(
+            "refuse a command whose lifted translation's confidence is below this (0: any)"))
+    min_grounding_similarity: float = field(
+        default=DEFAULT_MIN_GROUNDING_SIMILARITY, metadata=describe(
+            "refuse a command with a phrase, or a symbol's chosen landmark, scoring below "
+            "this similarity (a relation: the geometric mean of its phrases'; 0: any)"))
+    require_verb: bool = field(default=True, metadata=describe(
+        "refuse a command without a verb outside its places (word soup, 'a then b')"))
+    require_word_phrases: bool = field(default=True, metadata=describe(
+        "refuse a command whose places are not phrases of it made of words (stray symbols)"))
+
+    def acceptance_policy(self) -> AcceptancePolicy:
+        """Return the core's acceptance policy with these parameters."""
+        return AcceptancePolicy(
+            min_translation_confidence=self.min_translation_confidence,
+            min_grounding_similarity=self.min_grounding_similarity,
+            require_verb=self.require_verb, require_word_phrases=self.require_word_phrases)

@@ -7,9 +7,9 @@ tested without any model.
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable, Iterator
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -29,6 +29,7 @@ from lang2ltl2_msgs.srv import (
     TranslateLifted,
 )
 from lang2ltl2_ros.qos import MAP_QOS, POSE_QOS, STREAM_QOS
+from lang2ltl2_ros.spinning import spinning
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -37,6 +38,7 @@ from std_msgs.msg import String
 
 COMMAND = "go to the bakery near the park"
 LT_ERROR = "lt: cannot translate 'fly to a'; say where to go, e.g. 'go to the bakery'"
+SLOW_SRER_S = 0.5
 RANKS = {"the bakery": [("bakery", 0.9), ("cafe", 0.5)], "the park": [("common", 0.7)]}
 
 
@@ -61,6 +63,8 @@ class FakeModules:
             self.node.create_service(*services[step])
 
     def _recognize(self, request: Any, response: Any) -> Any:
+        if "slowly" in request.command:  # a command that takes a while (latest-wins test)
+            time.sleep(SLOW_SRER_S)
         verb = request.command.split()[0]  # "go", or "fly", which lt refuses
         response.success = True
         response.lifted_command = f"{verb} to a"
@@ -113,7 +117,7 @@ class Graph:
 @pytest.fixture()
 def start_graph(context: rclpy.context.Context) -> Iterator[Callable[..., Graph]]:
     """Return a function starting the graph with the given fake services and parameters."""
-    started: list[tuple[MultiThreadedExecutor, threading.Thread, list[Node]]] = []
+    started = ExitStack()  # unwinds each graph: spin loop joined, then nodes destroyed
 
     def start(serve: tuple[str, ...] = ("srer", "lt", "reg", "spg"),
               parameters: tuple[Parameter, ...] = ()) -> Graph:
@@ -126,9 +130,9 @@ def start_graph(context: rclpy.context.Context) -> Iterator[Callable[..., Graph]
         executor = MultiThreadedExecutor(num_threads=4, context=context)
         for each in (node, fakes.node, helper):
             executor.add_node(each)
-        thread = threading.Thread(target=executor.spin, daemon=True)
-        thread.start()
-        started.append((executor, thread, [node, fakes.node, helper]))
+        for each in (node, fakes.node, helper):
+            started.callback(each.destroy_node)
+        started.enter_context(spinning(executor))
         client = helper.create_client(GroundCommand, "/ground_command")
         assert client.wait_for_service(timeout_sec=10.0)
         for step in serve:  # the node's clients see the fakes before the first command
@@ -139,11 +143,7 @@ def start_graph(context: rclpy.context.Context) -> Iterator[Callable[..., Graph]
         return Graph(node, fakes, helper, client, commands, published)
 
     yield start
-    for executor, thread, nodes in started:
-        executor.shutdown()
-        thread.join(timeout=5)
-        for each in nodes:
-            each.destroy_node()
+    started.close()
 
 
 def _wait(condition: Callable[[], bool], what: str, timeout: float = 10.0) -> None:
@@ -261,3 +261,60 @@ def test_a_module_node_that_does_not_answer_times_out(
         assert not answer.success and answer.error == LT_ERROR
     finally:
         stalled.destroy_node()
+
+
+def test_latest_command_wins_only_the_second_is_executed(
+        start_graph: Callable[..., Graph], context: rclpy.context.Context) -> None:
+    """Two nl_commands 20 ms apart: the first is answered superseded and never executed."""
+    from apmdp_planner.nodes.planner_node import PlannerNode
+    from apmdp_planner.nodes.sim_base_node import SimBaseNode
+    from lang2ltl2_msgs.msg import Plan, TaskStatus
+    from semantic_map.conversions import map_to_msg
+    from semantic_map.core.model import Edge, Landmark, SemanticMap, Waypoint
+
+    graph = start_graph()
+    planner = PlannerNode(context=context)
+    base = SimBaseNode(context=context, parameter_overrides=[
+        Parameter("speed_mps", value=5.0), Parameter("start_waypoint", value="w0")])
+    plans: list[Plan] = []
+    statuses: list[TaskStatus] = []
+    graph.helper.create_subscription(Plan, "/plan", plans.append, STREAM_QOS)
+    graph.helper.create_subscription(TaskStatus, "/task_status", statuses.append, STREAM_QOS)
+    town = SemanticMap(
+        "town", {f"w{i}": Waypoint(f"w{i}", 10.0 * i, 0.0) for i in range(3)},
+        [Edge("w0", "w1", 10.0), Edge("w1", "w2", 10.0)],
+        {"bakery": Landmark("bakery", "Bakery", {"shop": "bakery"}, 20.0, 1.0, "w2"),
+         "cafe": Landmark("cafe", "Cafe", {"amenity": "cafe"}, 10.0, 1.0, "w1")})
+    maps = graph.helper.create_publisher(SemanticMapMsg, MAP_TOPIC, MAP_QOS)
+    maps.publish(map_to_msg(town, include_images=False))
+    executor = MultiThreadedExecutor(num_threads=4, context=context)
+    executor.add_node(planner)
+    executor.add_node(base)
+    try:
+        with spinning(executor):
+            _wait(lambda: planner.has_map and base.base.graph is not None, "the map")
+            planner_input = graph.node._publisher
+            _wait(lambda: planner_input.get_subscription_count() >= 2, "the planner")
+            _wait(lambda: planner.plan_publisher.get_subscription_count() >= 2, "the base")
+            first, second = f"go slowly to {COMMAND[6:]}", COMMAND
+            graph.commands.publish(String(data=first))
+            time.sleep(0.02)
+            graph.commands.publish(String(data=second))
+            _wait(lambda: len(graph.published) == 2, "both answers on /grounded_ltl")
+            by_command = {m.command: m for m in graph.published}
+            assert by_command[first].sequence + 1 == by_command[second].sequence
+            assert by_command[first].superseded and not by_command[first].success
+            assert "superseded" in by_command[first].error
+            assert by_command[second].success and not by_command[second].superseded
+            _wait(lambda: any(s.sequence == by_command[second].sequence
+                              and s.state == TaskStatus.DONE for s in statuses),
+                  "the base to finish the second command")
+            time.sleep(SLOW_SRER_S)  # anything about the first would have arrived by now
+    finally:
+        planner.destroy_node()
+        base.destroy_node()
+    assert [(p.command, p.sequence) for p in plans] == [
+        (second, by_command[second].sequence)], "only the second command is planned"
+    executing = {(s.command, s.sequence) for s in statuses if s.state == TaskStatus.RUNNING}
+    assert executing == {(second, by_command[second].sequence)}
+    assert all(s.command != first for s in statuses)

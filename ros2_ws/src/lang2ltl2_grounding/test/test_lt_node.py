@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -10,6 +9,7 @@ import rclpy
 from lang2ltl2_grounding.nodes.lt_node import LtNode
 from lang2ltl2_ltl.spot_adapter import are_equivalent
 from lang2ltl2_msgs.srv import TranslateLifted
+from lang2ltl2_ros.spinning import spinning
 from rclpy.executors import SingleThreadedExecutor
 
 
@@ -20,32 +20,29 @@ def test_lt_node_serves_translate(
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(client_node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
     try:
-        client = client_node.create_client(TranslateLifted, "/lt/translate")
-        assert client.wait_for_service(timeout_sec=10.0)
-        answer = call_service(client, TranslateLifted.Request(
-            lifted_command="go to a and then b, and always avoid c"))
-        assert answer.success, answer.error
-        assert are_equivalent(answer.lifted_ltl, "F(a & F b) & G !c")
-        assert 0.5 <= answer.confidence <= 1.0
+        with spinning(executor):
+            client = client_node.create_client(TranslateLifted, "/lt/translate")
+            assert client.wait_for_service(timeout_sec=10.0)
+            answer = call_service(client, TranslateLifted.Request(
+                lifted_command="go to a and then b, and always avoid c"))
+            assert answer.success, answer.error
+            assert are_equivalent(answer.lifted_ltl, "F(a & F b) & G !c")
+            assert 0.5 <= answer.confidence <= 1.0
 
-        answer = call_service(client, TranslateLifted.Request(lifted_command=""))
-        assert not answer.success and "empty" in answer.error
+            answer = call_service(client, TranslateLifted.Request(lifted_command=""))
+            assert not answer.success and "empty" in answer.error
 
-        answer = call_service(client, TranslateLifted.Request(lifted_command="x" * 50_000))
-        assert not answer.success and "no lifted symbol" in answer.error
+            answer = call_service(client, TranslateLifted.Request(lifted_command="x" * 50_000))
+            assert not answer.success and "no lifted symbol" in answer.error
 
-        answer = call_service(
-            client, TranslateLifted.Request(lifted_command=" ".join(["a"] * 500)))
-        assert not answer.success and "words" in answer.error
+            answer = call_service(
+                client, TranslateLifted.Request(lifted_command=" ".join(["a"] * 500)))
+            assert not answer.success and "words" in answer.error
 
-        answer = call_service(client, TranslateLifted.Request(lifted_command="always avoid b"))
-        assert answer.success and are_equivalent(answer.lifted_ltl, "G !b")
+            answer = call_service(client, TranslateLifted.Request(lifted_command="always avoid b"))
+            assert answer.success and are_equivalent(answer.lifted_ltl, "G !b")
     finally:
-        executor.shutdown()
-        thread.join(timeout=5)
         client_node.destroy_node()
         node.destroy_node()
 

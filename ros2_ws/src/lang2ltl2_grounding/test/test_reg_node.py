@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -12,6 +11,7 @@ from lang2ltl2_grounding.nodes.reg_node import RegNode
 from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import GroundReferringExpressions
 from lang2ltl2_ros.qos import MAP_QOS
+from lang2ltl2_ros.spinning import spinning
 from rclpy.executors import SingleThreadedExecutor
 from semantic_map.conversions import map_to_msg
 from semantic_map.core.model import Landmark, SemanticMap, Waypoint
@@ -36,41 +36,38 @@ def test_reg_node_ranks_after_the_map_arrives(
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(helper)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
     try:
-        client = helper.create_client(GroundReferringExpressions, "/reg/ground")
-        assert client.wait_for_service(timeout_sec=10.0)
-        request = GroundReferringExpressions.Request(expressions=["the supermarket"], top_k=2)
-        answer = call_service(client, request, timeout=30.0)
-        assert not answer.success and "no map received yet" in answer.error
+        with spinning(executor):
+            client = helper.create_client(GroundReferringExpressions, "/reg/ground")
+            assert client.wait_for_service(timeout_sec=10.0)
+            request = GroundReferringExpressions.Request(expressions=["the supermarket"], top_k=2)
+            answer = call_service(client, request, timeout=30.0)
+            assert not answer.success and "no map received yet" in answer.error
 
-        publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
-        publisher.publish(map_to_msg(_small_map(), include_images=False))
-        deadline = time.monotonic() + 30.0
-        while node.ranker is None and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert node.ranker is not None, "the reg node did not receive the latched map"
+            publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
+            publisher.publish(map_to_msg(_small_map(), include_images=False))
+            deadline = time.monotonic() + 30.0
+            while node.ranker is None and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert node.ranker is not None, "the reg node did not receive the latched map"
 
-        request = GroundReferringExpressions.Request(
-            expressions=["the supermarket", "Panera Bread"], top_k=2)
-        answer = call_service(client, request, timeout=30.0)
-        assert answer.success, answer.error
-        assert [r.expression for r in answer.results] == ["the supermarket", "Panera Bread"]
-        assert answer.results[0].candidates[0].landmark_id == "jiaho_supermarket"
-        assert answer.results[1].candidates[0].landmark_id == "panera_bread"
-        assert len(answer.results[0].candidates) == 2
+            request = GroundReferringExpressions.Request(
+                expressions=["the supermarket", "Panera Bread"], top_k=2)
+            answer = call_service(client, request, timeout=30.0)
+            assert answer.success, answer.error
+            assert [r.expression for r in answer.results] == ["the supermarket", "Panera Bread"]
+            assert answer.results[0].candidates[0].landmark_id == "jiaho_supermarket"
+            assert answer.results[1].candidates[0].landmark_id == "panera_bread"
+            assert len(answer.results[0].candidates) == 2
 
-        answer = call_service(
-            client, GroundReferringExpressions.Request(expressions=["the moon"]), timeout=30.0)
-        assert not answer.success and "matches 'the moon'" in answer.error
+            answer = call_service(
+                client, GroundReferringExpressions.Request(expressions=["the moon"]), timeout=30.0)
+            assert not answer.success and "matches 'the moon'" in answer.error
 
-        answer = call_service(
-            client, GroundReferringExpressions.Request(expressions=["the bank"]), timeout=30.0)
-        assert answer.success and answer.results[0].candidates[0].landmark_id == "citibank"
-        assert len(answer.results[0].candidates) == 3  # top_k 0: the default 10, 3 landmarks
+            answer = call_service(
+                client, GroundReferringExpressions.Request(expressions=["the bank"]), timeout=30.0)
+            assert answer.success and answer.results[0].candidates[0].landmark_id == "citibank"
+            assert len(answer.results[0].candidates) == 3  # top_k 0: the default 10, 3 landmarks
     finally:
-        executor.shutdown()
-        thread.join(timeout=5)
         helper.destroy_node()
         node.destroy_node()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -16,6 +15,7 @@ from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.msg import SpatialPredicate as SpatialPredicateMsg
 from lang2ltl2_msgs.srv import GroundSpatialPredicate
 from lang2ltl2_ros.qos import MAP_QOS
+from lang2ltl2_ros.spinning import spinning
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from semantic_map.conversions import map_to_msg
@@ -56,40 +56,40 @@ def test_spg_node_grounds_after_the_map_arrives(
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(helper)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
     try:
-        client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
-        assert client.wait_for_service(timeout_sec=10.0)
-        answer = call_service(client, _request(-20.0))
-        assert not answer.success and "no map received yet" in answer.error
+        with spinning(executor):
+            client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
+            assert client.wait_for_service(timeout_sec=10.0)
+            answer = call_service(client, _request(-20.0))
+            assert not answer.success and "no map received yet" in answer.error
 
-        publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
-        publisher.publish(map_to_msg(_map(), include_images=False))
-        deadline = time.monotonic() + 20.0
-        while node.grounder is None and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert node.grounder is not None, "the spg node did not receive the latched map"
-        assert node.grounder.max_distance_m == 30.0
+            publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
+            publisher.publish(map_to_msg(_map(), include_images=False))
+            deadline = time.monotonic() + 20.0
+            while node.grounder is None and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert node.grounder is not None, "the spg node did not receive the latched map"
+            assert node.grounder.max_distance_m == 30.0
 
-        answer = call_service(client, _request(-20.0))  # robot south, looking north: right is east
-        assert answer.success, answer.error
-        assert answer.grounding.landmark_id == "car_east"
-        assert answer.grounding.score == pytest.approx(0.8 * 0.7)
+            # robot south, looking north: right is east
+            answer = call_service(client, _request(-20.0))
+            assert answer.success, answer.error
+            assert answer.grounding.landmark_id == "car_east"
+            assert answer.grounding.score == pytest.approx(0.8 * 0.7)
 
-        answer = call_service(client, _request(20.0))  # robot north, looking south: right is west
-        assert answer.success and answer.grounding.landmark_id == "car_west"
+            # robot north, looking south: right is west
+            answer = call_service(client, _request(20.0))
+            assert answer.success and answer.grounding.landmark_id == "car_west"
 
-        bad = _request(20.0)
-        bad.figure_candidates.candidates = [LandmarkCandidate(landmark_id="car_east", score=0.9)]
-        answer = call_service(client, bad)
-        assert not answer.success and "right of" in answer.error and "'car'" in answer.error
+            bad = _request(20.0)
+            bad.figure_candidates.candidates = [
+                LandmarkCandidate(landmark_id="car_east", score=0.9)]
+            answer = call_service(client, bad)
+            assert not answer.success and "right of" in answer.error and "'car'" in answer.error
 
-        answer = call_service(client, _request(20.0))  # the node still answers
-        assert answer.success
+            answer = call_service(client, _request(20.0))  # the node still answers
+            assert answer.success
     finally:
-        executor.shutdown()
-        thread.join(timeout=5)
         helper.destroy_node()
         node.destroy_node()
 

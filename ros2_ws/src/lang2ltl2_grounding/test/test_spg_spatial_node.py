@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -21,6 +20,7 @@ from lang2ltl2_grounding.nodes import spg_node
 from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import GroundSpatialPredicate
 from lang2ltl2_ros.qos import MAP_QOS
+from lang2ltl2_ros.spinning import spinning
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from semantic_map.conversions import map_to_msg
@@ -66,41 +66,38 @@ def test_node_and_in_process_paths_agree(
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     executor.add_node(helper)
-    thread = threading.Thread(target=executor.spin, daemon=True)
-    thread.start()
     try:
-        client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
-        assert client.wait_for_service(timeout_sec=10.0)
-        publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
-        publisher.publish(map_to_msg(city, include_images=False))
-        deadline = time.monotonic() + 20.0
-        while node.grounder is None and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert node.grounder is not None, "the spg node did not receive the latched map"
-        assert node.ranker is not None and node.ranker.cache_hit is True
-        assert node_embedder.calls == []  # a cache hit: no landmark embedded again
+        with spinning(executor):
+            client = helper.create_client(GroundSpatialPredicate, "/spg/ground")
+            assert client.wait_for_service(timeout_sec=10.0)
+            publisher = helper.create_publisher(SemanticMapMsg, "/semantic_map", MAP_QOS)
+            publisher.publish(map_to_msg(city, include_images=False))
+            deadline = time.monotonic() + 20.0
+            while node.grounder is None and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert node.grounder is not None, "the spg node did not receive the latched map"
+            assert node.ranker is not None and node.ranker.cache_hit is True
+            assert node_embedder.calls == []  # a cache hit: no landmark embedded again
 
-        # What the grounding node sends: REG's top 10 of the figure and of the ground.
-        request = GroundSpatialPredicate.Request(
-            predicate=predicate_to_msg(PREDICATE),
-            figure_candidates=candidate_list_to_msg("the hotel", ranker.rank("the hotel", 10)),
-            ground_candidates=[candidate_list_to_msg(
-                "Brasserie Le Havre", ranker.rank("Brasserie Le Havre", 10))],
-            robot_position=Point(x=ROBOT[0], y=ROBOT[1], z=0.0))
-        answer = call_service(client, request)
-        assert answer.success, answer.error
-        assert answer.grounding.landmark_id == expected.landmark_id == TARGET_HOTEL
-        assert answer.grounding.score == pytest.approx(expected.score)
-        assert [c.landmark_id for c in answer.grounding.candidates] == [
-            c.landmark_id for c in expected.candidates]
+            # What the grounding node sends: REG's top 10 of the figure and of the ground.
+            request = GroundSpatialPredicate.Request(
+                predicate=predicate_to_msg(PREDICATE),
+                figure_candidates=candidate_list_to_msg("the hotel", ranker.rank("the hotel", 10)),
+                ground_candidates=[candidate_list_to_msg(
+                    "Brasserie Le Havre", ranker.rank("Brasserie Le Havre", 10))],
+                robot_position=Point(x=ROBOT[0], y=ROBOT[1], z=0.0))
+            answer = call_service(client, request)
+            assert answer.success, answer.error
+            assert answer.grounding.landmark_id == expected.landmark_id == TARGET_HOTEL
+            assert answer.grounding.score == pytest.approx(expected.score)
+            assert [c.landmark_id for c in answer.grounding.candidates] == [
+                c.landmark_id for c in expected.candidates]
 
-        request.predicate.relation = "north of"
-        request.ground_candidates = [candidate_list_to_msg(
-            "Brasserie Le Havre", ranker.rank("Brasserie Le Havre", 1))]
-        answer = call_service(client, request)
-        assert not answer.success and "north of" in answer.error
+            request.predicate.relation = "north of"
+            request.ground_candidates = [candidate_list_to_msg(
+                "Brasserie Le Havre", ranker.rank("Brasserie Le Havre", 1))]
+            answer = call_service(client, request)
+            assert not answer.success and "north of" in answer.error
     finally:
-        executor.shutdown()
-        thread.join(timeout=5)
         helper.destroy_node()
         node.destroy_node()

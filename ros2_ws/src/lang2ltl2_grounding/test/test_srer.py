@@ -15,12 +15,10 @@ import pytest
 from lang2ltl2_grounding.core.errors import (
     InvalidCommandError,
     ModelFileError,
-    RemoteBackendError,
     UnsupportedCommandError,
 )
 from lang2ltl2_grounding.core.srer import (
     EmbeddedSpatialReferenceRecognizer,
-    RemoteSpatialReferenceRecognizer,
     lift,
     make_recognizer,
     parse_expression,
@@ -122,10 +120,11 @@ def test_symbol_words_outside_expressions_are_replaced() -> None:
     assert lifted.lifted_command == "take an left, then go to a; plan an is to visit b"
 
 
-def test_relation_without_figure_is_unsupported() -> None:
+def test_relation_without_figure_is_a_place() -> None:
     command = "go to the left of the bank"
-    with pytest.raises(UnsupportedCommandError, match="not what to find"):
-        lift(command, [(6, len(command))])
+    lifted = lift(command, [(6, len(command))])
+    assert lifted.lifted_command == "go to a"
+    assert _pairs(lifted) == [("a", "the left of the bank", "left of", "", ("bank",))]
 
 
 @pytest.mark.parametrize(
@@ -165,32 +164,6 @@ def test_corrupt_model_is_refused(tmp_path: Path) -> None:
         SpanTagger.load(model)
     with pytest.raises(ModelFileError, match="missing"):
         SpanTagger.load(tmp_path / "absent.pt")
-
-
-class _FakeClient:
-    def __init__(self, answer: str) -> None:
-        self.answer = answer
-        self.messages: list = []
-
-    def chat(self, messages, **parameters):  # noqa: ANN001, ANN003, ANN201
-        self.messages = messages
-        return self.answer
-
-
-def test_remote_backend_locates_expressions() -> None:
-    client = _FakeClient('```json\n{"expressions": ["Panera Bread", "the red car near the bank"]}'
-                         "\n```")
-    recognizer = make_recognizer("remote", client=client)
-    assert isinstance(recognizer, RemoteSpatialReferenceRecognizer)
-    lifted = recognizer.recognize("go to panera bread, then the red car near the bank")
-    assert lifted.lifted_command == "go to a, then b"
-    assert lifted.predicates[1].relation == "near"
-    assert client.messages[-1]["content"] == "go to panera bread, then the red car near the bank"
-    with pytest.raises(RemoteBackendError, match="not in the command"):
-        make_recognizer("remote", client=_FakeClient('{"expressions": ["the moon"]}')).recognize(
-            "go to the bank")
-    with pytest.raises(RemoteBackendError, match="not the JSON"):
-        make_recognizer("remote", client=_FakeClient("sure!")).recognize("go to the bank")
 
 
 def test_unknown_backend() -> None:

@@ -6,6 +6,8 @@
     map build --city {city1,city2,city3,city4,helsinki,boston,auckland,blackstone} -o DIR
     map build --osm FILE --bbox S,W,N,E -o DIR [--name NAME]
     map build --graphnav EXPORT_DIR -o DIR [--name NAME]
+              (every build captions its images offline: --captioners LIST, --no-captions)
+    map caption DIR [--captioners ocr,colour,shape,remote] [--base-url URL --model NAME]
     map validate DIR          exit 1 and one reason a line when the map is bad
     map info DIR [--json]     counts: landmarks, waypoints, edges, images, connected
     map render DIR -o PNG     waypoints, edges, landmarks, image positions
@@ -21,6 +23,9 @@ from pathlib import Path
 from typing import Any
 
 from semantic_map.core.errors import MapBuildError, MapError
+
+#: The offline captioners ``map build`` and ``map caption`` run by default.
+OFFLINE_CAPTIONERS = ("ocr", "colour", "shape")
 
 __all__ = ["main", "register"]
 
@@ -63,7 +68,33 @@ def register(subparsers: Any) -> argparse.ArgumentParser:
                             "data/osm_real)")
     build.add_argument("-o", "--output", type=Path, required=True, metavar="DIR",
                        help="map folder to write (created)")
+    captions = build.add_mutually_exclusive_group()
+    captions.add_argument("--captioners", default=",".join(OFFLINE_CAPTIONERS), metavar="LIST",
+                          help="caption the images from their pixels with these offline "
+                               "captioners (default: %(default)s; see 'map caption')")
+    captions.add_argument("--no-captions", action="store_true",
+                          help="write the map without captions")
     build.set_defaults(func=_build)
+
+    caption = commands.add_parser(
+        "caption", help="caption a map's images from their pixels",
+        description="Caption every landmark's images (a landmark without images: its "
+                    "waypoint's) and save the map. ocr: sign text (RapidOCR); colour: dominant "
+                    "colours; shape: outline and round parts (OpenCV); remote: an "
+                    "OpenAI-compatible vision model. Captions keep their source; a source "
+                    "that runs replaces its old captions, the others stay.")
+    caption.add_argument("folder", type=Path, metavar="DIR")
+    caption.add_argument("--captioners", default=",".join(OFFLINE_CAPTIONERS), metavar="LIST",
+                         help="comma-separated: ocr, colour, shape, remote (default: "
+                              "%(default)s)")
+    caption.add_argument("--base-url", default="",
+                         help="remote: API root, e.g. http://127.0.0.1:8000/v1")
+    caption.add_argument("--model", default="", help="remote: vision chat model name")
+    caption.add_argument("--api-key-env", default="OPENAI_API_KEY",
+                         help="remote: environment variable holding the API key")
+    caption.add_argument("--timeout-s", type=float, default=60.0,
+                         help="remote: timeout of one request in seconds")
+    caption.set_defaults(func=_caption)
 
     validate = commands.add_parser("validate", help="check a map folder",
                                    description="Check a map folder; exit 1 with the reasons.")
@@ -153,12 +184,59 @@ def _build(args: argparse.Namespace) -> int:
             if args.name and args.name != semantic_map.name:
                 semantic_map.name = args.name
                 save_map(semantic_map, args.output)
+        if not args.no_captions and _has_images(semantic_map):
+            status = _run_captioners(args.output, args.captioners, {})
+            if status:
+                return status
     except (MapBuildError, MapError, OSError) as error:
         return _error(str(error))
     print(f"wrote {args.output}: {len(semantic_map.landmarks)} landmarks, "
           f"{len(semantic_map.waypoints)} waypoints, {len(semantic_map.edges)} edges, "
           f"connected: {is_connected(semantic_map)}, {time.perf_counter() - start:.2f} s")
     return 0
+
+
+def _has_images(semantic_map: Any) -> bool:
+    return any(lm.images for lm in semantic_map.landmarks.values()) or any(
+        w.images for w in semantic_map.waypoints.values())
+
+
+def _run_captioners(folder: Path, names: str, plugin_options: dict[str, Any]) -> int:
+    """Caption the map in ``folder`` with the captioners named; print the summary."""
+    from tqdm import tqdm
+
+    from semantic_map.core.captioning import caption_map, make_captioners
+
+    try:
+        captioners = make_captioners(names.split(","), **plugin_options)
+    except (ValueError, RuntimeError) as error:
+        return _error(str(error))
+    with tqdm(desc="caption", unit="landmark") as bar:
+        def count(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+        try:
+            report = caption_map(folder, captioners, progress=count)
+        except MapError:
+            raise
+        except Exception as error:  # noqa: BLE001 - a captioner's backend (OCR, a server)
+            return _error(f"captioning {folder} failed: {error}")
+    print(report.summary())
+    return 0
+
+
+def _caption(args: argparse.Namespace) -> int:
+    options: dict[str, Any] = {}
+    if "remote" in args.captioners.split(","):
+        if not args.base_url or not args.model:
+            return _error("the remote captioner needs --base-url and --model (e.g. --base-url "
+                          "http://127.0.0.1:8000/v1 --model NAME)")
+        options = {"base_url": args.base_url, "model": args.model,
+                   "api_key_env": args.api_key_env, "timeout_s": args.timeout_s}
+    try:
+        return _run_captioners(args.folder, args.captioners, options)
+    except MapError as error:
+        return _error(str(error))
 
 
 def _validate(args: argparse.Namespace) -> int:

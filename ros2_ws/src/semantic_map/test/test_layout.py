@@ -69,8 +69,9 @@ def test_benchmark_city(name: str, tmp_path: Path) -> None:
     assert text_only and image_only and both
     assert sum(lm.tags.get("amenity") == "cafe" for lm in landmarks) >= 2
     assert {"red_bicycle", "yellow_bicycle"} <= set(semantic_map.landmarks)
-    for landmark in image_only + both:
-        assert landmark.captions and landmark.captions[0].source == "rendered"
+    for landmark in image_only + both:  # the pixels only: captions come from map caption
+        assert landmark.captions == ()
+    assert all(landmark.tags == {} for landmark in image_only)
 
 
 def test_city_build_is_byte_deterministic(tmp_path: Path) -> None:

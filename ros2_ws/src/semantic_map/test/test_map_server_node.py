@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import shutil
-import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -19,6 +18,7 @@ import rclpy  # noqa: E402
 from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg  # noqa: E402
 from lang2ltl2_msgs.srv import GetMap  # noqa: E402
 from lang2ltl2_ros.qos import MAP_QOS  # noqa: E402
+from lang2ltl2_ros.spinning import spinning  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from semantic_map.conversions import map_from_msg  # noqa: E402
@@ -34,26 +34,6 @@ def context() -> Iterator[rclpy.context.Context]:
     rclpy.init(context=ctx, domain_id=DOMAIN_ID)
     yield ctx
     rclpy.try_shutdown(context=ctx)
-
-
-class _Spinner:
-    def __init__(self, ctx: rclpy.context.Context):
-        self.executor = SingleThreadedExecutor(context=ctx)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.running = True
-
-    def _spin(self) -> None:
-        while self.running and self.executor.context.ok():
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def __enter__(self) -> _Spinner:
-        self.thread.start()
-        return self
-
-    def __exit__(self, *args: object) -> None:
-        self.running = False
-        self.thread.join(timeout=5)
-        self.executor.shutdown()
 
 
 def _wait(predicate, timeout: float = 10.0) -> bool:
@@ -72,9 +52,9 @@ def test_late_subscriber_gets_latched_map_and_switching(context, tmp_path: Path)
     server = MapServer(context=context, parameter_overrides=[
         Parameter("map_path", value=str(city))])
     client_node = rclpy.create_node("map_listener", context=context)
-    with _Spinner(context) as spinner:
-        spinner.executor.add_node(server)
-        spinner.executor.add_node(client_node)
+    with spinning(SingleThreadedExecutor(context=context)) as executor:
+        executor.add_node(server)
+        executor.add_node(client_node)
         received: list[SemanticMapMsg] = []
         client_node.create_subscription(SemanticMapMsg, "semantic_map", received.append,
                                         MAP_QOS)
@@ -113,7 +93,7 @@ def test_late_subscriber_gets_latched_map_and_switching(context, tmp_path: Path)
         late = rclpy.create_node("late_listener", context=context)
         late_received: list[SemanticMapMsg] = []
         late.create_subscription(SemanticMapMsg, "semantic_map", late_received.append, MAP_QOS)
-        spinner.executor.add_node(late)
+        executor.add_node(late)
         assert _wait(lambda: len(late_received) >= 1)
         assert late_received[0].name == "boston" and len(late_received) == 1
     server.destroy_node()

@@ -1,4 +1,7 @@
-"""The paper's cities at true positions (auckland, blackstone): placement, graph, determinism."""
+"""The paper's cities at true positions (auckland, blackstone): placement, graph, determinism.
+
+Also, for every city (city1-4 and these two): what an image shows stays in its pixels.
+"""
 
 from __future__ import annotations
 
@@ -10,7 +13,8 @@ from pathlib import Path
 
 import pytest
 from semantic_map.cli import main
-from semantic_map.core.cities import build_city
+from semantic_map.core.captioning import ColourCaptioner, ShapeCaptioner, caption_semantic_map
+from semantic_map.core.cities import BENCHMARK_CITIES, build_city, drawn_facts
 from semantic_map.core.errors import MapBuildError
 from semantic_map.core.graph import connected_components, is_connected
 from semantic_map.core.ids import landmark_id
@@ -18,13 +22,17 @@ from semantic_map.core.model import SemanticMap
 from semantic_map.core.paths import osm_real_data_folder
 from semantic_map.core.real_positions import (
     BLACKSTONE_OBJECTS,
+    REAL_CITIES,
     build_real_city,
     map_from_real_json,
     read_real_landmarks,
+    real_drawn_facts,
 )
 from semantic_map.core.storage import load_map
 
 EARTH_RADIUS = 6_371_008.8
+#: Caption sources that read the pixels: OCR, OpenCV cues, a remote vision model.
+PIXEL_SOURCES = ("ocr:", "opencv:", "remote:")
 
 
 @pytest.fixture(scope="module")
@@ -93,10 +101,13 @@ def test_auckland_counts_and_skipped_landmark(tmp_path: Path,
     landmarks = list(build.semantic_map.landmarks.values())
     with_image = [lm for lm in landmarks if lm.images]
     assert with_image and len(with_image) < len(landmarks)
+    facts = real_drawn_facts("auckland")
+    assert set(facts) == {lm.id for lm in with_image}
     for landmark in with_image:
         assert landmark.images[0].kind == "storefront"
-        assert landmark.captions[0].source == "rendered" and landmark.name in landmark.captions[
-            0].text
+        assert landmark.captions == ()  # the builder writes none: they come from the pixels
+        assert facts[landmark.id].image_kind == "storefront"
+        assert facts[landmark.id].sign_text == landmark.name
     assert all(lm.name for lm in landmarks)
     assert build.semantic_map.landmarks["emporio_u"].tags["level"] == "-1"
     assert all("lat" not in lm.tags and "long" not in lm.tags for lm in landmarks)
@@ -108,18 +119,25 @@ def test_blackstone_counts_and_objects(built: dict[str, Path]) -> None:
     objects = [lm for lm in semantic_map.landmarks.values() if not lm.name]
     assert len(named) == 6 and len(objects) == len(BLACKSTONE_OBJECTS) == 8
     assert all(not lm.images for lm in named)
-    kinds = {lm.tags["object"] for lm in objects}
-    assert kinds == {"chair", "car", "bicycle_rack"}
+    facts = drawn_facts("blackstone")
+    assert set(facts) == {lm.id for lm in objects}
+    assert {f.object_kind for f in facts.values()} == {"chair", "car", "bicycle_rack"}
     for landmark in objects:
-        assert set(landmark.tags) == {"object", "colour"}
+        assert landmark.tags == {}
         assert landmark.images[0].kind == "object"
         assert (built["blackstone"] / landmark.images[0].path).is_file()
-        assert landmark.captions[0].source == "rendered"
+        # map build captioned it from the pixels: the colour the builder drew is read back.
+        sources = {caption.source for caption in landmark.captions}
+        assert {"opencv:colour", "opencv:shape"} <= sources
+        colour_caption = next(c.text for c in landmark.captions if c.source == "opencv:colour")
+        assert facts[landmark.id].colour in colour_caption
     assert {"red_chair", "blue_car", "grey_bicycle_rack"} <= set(semantic_map.landmarks)
     # Placed at their documented offsets from named landmarks.
     positions = {lm.name: (lm.x, lm.y) for lm in named}
     for item in BLACKSTONE_OBJECTS:
         landmark = semantic_map.landmarks[landmark_id(f"{item.colour} {item.kind}")]
+        assert (facts[landmark.id].object_kind, facts[landmark.id].colour) == (item.kind,
+                                                                              item.colour)
         ax, ay = positions[item.anchor]
         assert math.isclose(landmark.x, ax + item.east, abs_tol=2e-3)
         assert math.isclose(landmark.y, ay + item.north, abs_tol=2e-3)
@@ -259,3 +277,47 @@ def test_map_from_real_json_without_images() -> None:
     semantic_map, report = map_from_real_json(osm_real_data_folder() / "blackstone.json")
     assert semantic_map.name == "blackstone" and report.placed == 6 and not report.skipped
     assert not any(lm.images for lm in semantic_map.landmarks.values())
+
+
+@pytest.mark.parametrize("city", [*BENCHMARK_CITIES, *REAL_CITIES])
+def test_image_only_landmarks_keep_their_facts_in_the_pixels(city: str, tmp_path: Path) -> None:
+    """No builder text about an image: no object/colour tags, no caption but pixel readers'."""
+    semantic_map = build_city(city, tmp_path / city)
+    facts = drawn_facts(city)
+    image_only = {lm.id for lm in semantic_map.landmarks.values() if not lm.name}
+    assert image_only == {i for i, f in facts.items() if f.image_kind == "object"}
+    assert image_only or city == "auckland"
+    assert {lm.id for lm in semantic_map.landmarks.values() if lm.images} == set(facts)
+    for landmark in semantic_map.landmarks.values():
+        assert landmark.captions == (), landmark.id  # the builder writes no caption at all
+        if landmark.id in image_only:
+            assert landmark.tags == {} and landmark.images, landmark.id
+    document = (tmp_path / city / "map.json").read_text(encoding="utf-8")
+    assert '"object":' not in document and '"colour":' not in document
+    captioned, _ = caption_semantic_map(semantic_map, tmp_path / city,
+                                        [ColourCaptioner(), ShapeCaptioner()])
+    for landmark in captioned.landmarks.values():
+        assert landmark.images or landmark.captions == ()
+        for caption in landmark.captions:
+            assert caption.source.startswith(PIXEL_SOURCES), (landmark.id, caption.source)
+    assert all(captioned.landmarks[i].captions for i in facts)  # every image is read
+
+
+def test_built_real_maps_have_only_pixel_captions(built: dict[str, Path]) -> None:
+    """What map build writes (OCR, colour, shape on the builder's images) and nothing else."""
+    for city, folder in built.items():
+        semantic_map = load_map(folder)
+        captioned = [lm for lm in semantic_map.landmarks.values() if lm.captions]
+        assert {lm.id for lm in captioned} == set(drawn_facts(city)), city
+        assert all(c.source.startswith(PIXEL_SOURCES)
+                   for lm in captioned for c in lm.captions), city
+    store = load_map(built["auckland"]).landmarks["jason_books"]
+    assert ("a sign reading 'Jason Books'", "ocr:rapidocr") in {
+        (c.text, c.source) for c in store.captions}
+
+
+def test_real_drawn_facts_refuses_an_unknown_city() -> None:
+    with pytest.raises(MapBuildError, match="unknown real city 'atlantis'"):
+        real_drawn_facts("atlantis")
+    with pytest.raises(MapBuildError, match="unknown city 'atlantis'"):
+        drawn_facts("atlantis")

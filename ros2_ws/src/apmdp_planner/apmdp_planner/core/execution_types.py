@@ -48,7 +48,9 @@ class ExecutionStatus:
     """A snapshot of the base's progress, as ``/task_status`` reports it.
 
     ``visited`` are the waypoints reached in the current plan or goal, its start first;
-    ``automaton_state`` and ``progress`` are the monitor's last verdict (-1 and "" without one).
+    ``automaton_state`` and ``progress`` are the monitor's last verdict (-1 and "" without one);
+    ``command`` and ``sequence`` name the command whose plan this is ("" and 0 when the plan
+    came without one, or for a navigate_to goal).
     """
 
     state: TaskState
@@ -58,6 +60,8 @@ class ExecutionStatus:
     automaton_state: int
     progress: str
     message: str
+    command: str = ""
+    sequence: int = 0
 
 
 @dataclass(frozen=True)

@@ -87,13 +87,16 @@ class PlanExecutor:
         self._route: list[str] = []
         self._cycle: list[str] = []
         self._travelled = 0.0
-        self._pending: PlanResult | None = None
+        #: The plan waiting for the next waypoint, with its command and sequence number.
+        self._pending: tuple[PlanResult, str, int] | None = None
         self._pending_navigation: _Goal | None = None
         self._navigation: _Goal | None = None
         self._monitor: TaskMonitor | None = None
         self._blocked: set[frozenset[str]] = set()
         self._state = TaskState.IDLE
         self._ltl = ""
+        #: The command (and its /nl_command sequence number) of the plan being executed.
+        self._command, self._sequence = "", 0
         self._visited: list[str] = []
         self._progress = ""
         self._automaton_state = -1
@@ -143,7 +146,8 @@ class PlanExecutor:
     def status(self) -> ExecutionStatus:
         """The current status (what ``StatusChanged`` events carry)."""
         return ExecutionStatus(self._state, self._ltl, self._at, tuple(self._visited),
-                               self._automaton_state, self._progress, self._message)
+                               self._automaton_state, self._progress, self._message,
+                               self._command, self._sequence)
 
     # --- commands ----------------------------------------------------------------------------
 
@@ -167,27 +171,29 @@ class PlanExecutor:
             self._set_status(TaskState.IDLE, f"at {start!r}, waiting for a plan")
         return self._take_events()
 
-    def execute(self, plan: PlanResult) -> list[Event]:
+    def execute(self, plan: PlanResult, command: str = "", sequence: int = 0) -> list[Event]:
         """Execute ``plan`` (it replaces any plan or goal); returns the events it caused.
 
-        An infeasible plan never moves the base: ABORTED with its reason. A plan made for
-        another start is planned again from the base's waypoint; a plan that names unknown
-        waypoints or jumps between waypoints no edge joins is refused.
+        ``command`` and ``sequence`` name the command the plan answers; the status reports
+        them while the plan runs. An infeasible plan never moves the base: ABORTED with its
+        reason. A plan made for another start is planned again from the base's waypoint; a
+        plan that names unknown waypoints or jumps between waypoints no edge joins is refused.
         """
         self._finish_navigation(False, "preempted by a new plan")
         if not plan.feasible:
             self._stop_after_edge()
             self._monitor = None
             self._ltl = plan.ltl
+            self._command, self._sequence = command, sequence
             self._abort(f"plan refused, not moving: {plan.reason}", progress="")
         elif self._graph is None:
             self._abort("no semantic map received yet; cannot execute the plan")
         elif self.moving:
             self._stop_after_edge()
-            self._pending = plan
+            self._pending = (plan, command, sequence)
         else:
             self._stop_after_edge()
-            self._start_plan(plan)
+            self._start_plan(plan, command, sequence)
         return self._take_events()
 
     def navigate_to(self, waypoint: str, goal_id: int) -> list[Event]:
@@ -295,7 +301,7 @@ class PlanExecutor:
                                                    remaining))
         if self._pending is not None:
             pending, self._pending = self._pending, None
-            self._start_plan(pending)
+            self._start_plan(*pending)
             return
         if self._pending_navigation is not None:
             navigation, self._pending_navigation = self._pending_navigation, None
@@ -324,12 +330,13 @@ class PlanExecutor:
             return
         self._set_status(TaskState.RUNNING, f"at {waypoint!r}, next {self._route[0]!r}")
 
-    def _start_plan(self, result: PlanResult) -> None:
+    def _start_plan(self, result: PlanResult, command: str = "", sequence: int = 0) -> None:
         """Start ``result`` from the base's waypoint (the base stands there, the route empty)."""
         graph = self._graph
         assert graph is not None
         self._finish_navigation(False, "preempted by a new plan")
         formula = result.ltl  # as the plan says it (status reports it so)
+        self._command, self._sequence = command, sequence
         if not result.waypoints or result.waypoints[0] != self._at:
             # The plan was made for another start (the pose was stale): plan again from here.
             result = plan_task(result.ltl, graph, self._at, self._blocked)
@@ -378,6 +385,7 @@ class PlanExecutor:
         graph = self._graph
         assert graph is not None
         self._monitor, self._ltl, self._cycle = None, "", []
+        self._command, self._sequence = "", 0
         self._progress, self._automaton_state = "", -1
         try:
             path = shortest_path(graph, self._at, navigation.waypoint, self._blocked)

@@ -1,5 +1,9 @@
 """The ``planner`` node: every ``grounded_ltl`` becomes a ``plan`` (feasible or a refusal).
 
+A GroundedLTL marked ``superseded`` (a newer command arrived before it was answered) is not
+planned: no plan is published for it, so the base never executes it. A plan carries the
+command and sequence number of the GroundedLTL it answers.
+
 Subscribes ``grounded_ltl`` (GroundedLTL), ``semantic_map`` (latched), ``robot_pose``
 (PoseStamped; the nearest waypoint is the start); publishes ``plan`` (Plan); serves
 ``plan_task`` (PlanTask). Every name is relative (``apmdp_planner.names``). Planning itself
@@ -123,6 +127,12 @@ class PlannerNode(Node):
                               ltl=ltl_formula)
 
     def _on_grounded(self, message: GroundedLTL) -> None:
+        if message.superseded:
+            # A newer command arrived before this one was answered: it is never executed.
+            self.get_logger().info(
+                f"command #{message.sequence} {message.command[:80]!r} was superseded; "
+                "not planned")
+            return
         if not message.success:
             reason = message.error or "grounding failed without a reason"
             result = PlanResult(False, f"grounding failed: {reason}", ltl=message.ltl)
@@ -131,7 +141,7 @@ class PlannerNode(Node):
         else:
             result = self.plan(message.ltl)
         plan = plan_to_msg(result, command=message.command, ltl=message.ltl,
-                           stamp=self.get_clock().now().to_msg())
+                           stamp=self.get_clock().now().to_msg(), sequence=message.sequence)
         self.plan_publisher.publish(plan)
         verdict = "plan" if result.feasible else f"refusal ({result.reason})"
         self.get_logger().info(f"{message.ltl!r} -> {verdict}")

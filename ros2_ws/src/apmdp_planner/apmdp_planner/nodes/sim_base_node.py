@@ -3,7 +3,8 @@
 It walks the waypoint graph of the latched ``semantic_map`` at ``speed_mps``, publishes
 ``robot_pose`` (PoseStamped, frame ``map``) at ``publish_rate_hz``, executes every ``plan``
 (lassos repeat their cycle until a new plan, ``stop`` or a ``navigate_to`` goal), steps a
-TaskMonitor on every waypoint reached and publishes ``task_status``. ``set_edge_blocked``
+TaskMonitor on every waypoint reached and publishes ``task_status``, which names the command
+(text and /nl_command sequence number) of the plan being executed. ``set_edge_blocked``
 marks an edge blocked; when the remaining route uses it, the base replans from the waypoint it
 reaches next and the monitor's automaton states, or aborts with the planner's reason.
 
@@ -165,7 +166,7 @@ class SimBaseNode(Node):
     def _on_plan(self, message: Plan) -> None:
         result = plan_from_msg(message)
         with self._lock:
-            self._publish_events(self.base.execute(result))
+            self._publish_events(self.base.execute(result, message.command, message.sequence))
 
     def _on_stop(self, _request: Trigger.Request, response: Trigger.Response
                  ) -> Trigger.Response:

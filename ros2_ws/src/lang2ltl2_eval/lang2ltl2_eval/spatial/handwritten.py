@@ -77,8 +77,10 @@ def listing(semantic_map, index: MapIndex | None = None) -> str:
     for landmark in index.landmarks:
         categories = ", ".join(category_phrases(landmark.tags)[0]) or "-"
         shows = ""
-        if "object" in landmark.tags or not landmark.name:
-            shows = " | image: " + "; ".join(c.text for c in landmark.captions)
+        drawn = index.drawn.get(landmark.id)
+        if drawn is not None:  # what the builder drew (its record), not the system's captions
+            words = (drawn["colour"], drawn["object"].replace("_", " "))
+            shows = " | image: " + " ".join(word for word in words if word)
         lines.append(f"{landmark.id:32s} {landmark.x:8.1f} {landmark.y:8.1f}  "
                      f"{landmark.name or '(no name)'} | {categories}{shows}")
     return "\n".join(lines)
@@ -281,7 +283,7 @@ def _modality(index: MapIndex, landmark_id: str, phrase: str) -> str:
     for description in index.describing[index.position[landmark_id]]:
         if description.phrase == re.sub(r"^the ", "", phrase.strip().lower()):
             return description.modality
-    return "image" if "object" in landmark.tags else ("name" if landmark.name
+    return "image" if landmark_id in index.drawn else ("name" if landmark.name
                                                       and landmark.name.lower() in
                                                       phrase.lower() else "tag")
 

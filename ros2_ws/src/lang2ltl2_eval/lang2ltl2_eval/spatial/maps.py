@@ -2,7 +2,9 @@
 
 :func:`load_or_build_map` keys each city's folder by a hash of the map builder's sources and
 data files (:func:`map_cache_key`): the builders are deterministic, so a present folder with the
-same key is the same map.
+same key is the same map. Every map is captioned from its pixels by the offline captioners
+(``semantic_map.core.captioning``: OCR, colour, shape), as ``lang2ltl2 map build`` does: the
+builder writes no caption, so the image modality of the evaluation is what the pixels give.
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ __all__ = ["CITIES", "DEFAULT_MAP_CACHE", "load_or_build_map", "map_cache_key"]
 #: The seven evaluation maps, in the order of the table.
 CITIES: tuple[str, ...] = (
     "city1", "city2", "city3", "city4", "auckland", "blackstone", "helsinki")
+#: The distributions whose versions the captions depend on (part of the cache key).
+_CAPTIONING_DISTRIBUTIONS = ("rapidocr-onnxruntime", "onnxruntime", "opencv-python-headless")
 #: Where built maps are kept between runs unless ``--map-cache`` says otherwise.
 DEFAULT_MAP_CACHE = "~/.cache/lang2ltl2/maps"
 
@@ -41,7 +45,7 @@ def _hash_files(digest: Any, files: Iterable[Path], root: Path) -> None:
 
 @cache
 def _builder_digest() -> str:
-    """Return a hash of the map builders' sources and their data files (once per process)."""
+    """Return a hash of the map builders' sources, data files and captioning engines' versions."""
     import semantic_map
 
     digest = hashlib.sha256()
@@ -54,6 +58,14 @@ def _builder_digest() -> str:
         with contextlib.suppress(Exception):
             folder = finder()
             _hash_files(digest, folder.glob(pattern), folder)
+    # The captioners' engines: another OCR or OpenCV version may read other captions.
+    from importlib.metadata import PackageNotFoundError, version
+
+    for distribution in _CAPTIONING_DISTRIBUTIONS:
+        try:
+            digest.update(f"{distribution}=={version(distribution)}".encode())
+        except PackageNotFoundError:
+            digest.update(f"{distribution} missing".encode())
     return digest.hexdigest()
 
 
@@ -64,11 +76,16 @@ def map_cache_key(city: str) -> str:
 
 def _build_map(city: str, folder: Path) -> None:
     """Build a city into ``folder`` with semantic_map's builder for it."""
+    from semantic_map.core.captioning import caption_map, offline_captioners
     from semantic_map.core.cities import CITIES as BENCHMARK_SPECS
     from semantic_map.core.cities import build_city
 
     if city in BENCHMARK_SPECS:
         build_city(city, folder)
+        try:
+            caption_map(folder, offline_captioners())
+        except RuntimeError as error:  # the OCR engine is missing
+            raise EvaluationError(f"could not caption the map of {city}: {error}") from error
         return
     # Helsinki, Auckland and Blackstone: exactly what `lang2ltl2 map build --city` runs.
     from semantic_map import cli as map_cli

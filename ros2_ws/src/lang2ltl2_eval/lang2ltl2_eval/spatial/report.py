@@ -110,6 +110,7 @@ def summary_json(run: Any) -> dict[str, Any]:
         "overall": summary["overall"],
         "mean_over_cities": _city_means(summary["cities"]) if summary["cities"] else {},
         "first_failure": _failure_counts(run.outcomes),
+        "refusals": refusal_counts(run.outcomes),
         "ablation": ablation_summary(run.outcomes),
         "paper": {"table1": {metric: {"mean": value[0] / 100, "std": value[1] / 100}
                              for metric, value in PAPER_TABLE1.items()},
@@ -120,6 +121,42 @@ def summary_json(run: Any) -> dict[str, Any]:
         data["handwritten"] = {"note": run.handwritten_note, "cities": hand["cities"],
                                "overall": hand["overall"]}
     return data
+
+
+def refusal_counts(outcomes: Iterable[CaseOutcome]) -> dict[str, Any]:
+    """Return how many commands the full system refused, overall and per city.
+
+    Every generated command's truth is a task, so each refusal is a false refusal. ``by_part``
+    counts the acceptance refusals (``CommandRefusedError``) by the part they name: ``task``,
+    ``translation``, ``grounding`` or ``referring expression``, and ``acceptance_right_without``
+    those of them the pipeline would have grounded right without the checks (the false
+    refusals the checks cost; the others refused a wrong answer); ``by_kind`` every refusal by
+    its error class.
+    """
+    def count(group: list[CaseOutcome]) -> dict[str, Any]:
+        refusals = [o.details.get("full_system", {}) for o in group]
+        refusals = [r for r in refusals if "refusal" in r]
+        by_kind: dict[str, int] = {}
+        by_part: dict[str, int] = {}
+        right_without = 0
+        for refusal in refusals:
+            kind = refusal.get("kind", "")
+            by_kind[kind] = by_kind.get(kind, 0) + 1
+            part = str(refusal.get("weakest_part") or "")
+            if kind == "CommandRefusedError":
+                name = next((p for p in ("task", "translation", "grounding",
+                                         "referring expression") if part.startswith(p)), part)
+                by_part[name] = by_part.get(name, 0) + 1
+                right_without += bool(refusal.get("right_without_acceptance"))
+        return {"n_commands": len(group), "refused": len(refusals),
+                "rate": len(refusals) / len(group) if group else None,
+                "acceptance": sum(by_part.values()), "acceptance_right_without": right_without,
+                "by_part": by_part, "by_kind": by_kind}
+
+    listed = list(outcomes)
+    cities = list(dict.fromkeys(o.city for o in listed))
+    return {"overall": count(listed),
+            "cities": {city: count([o for o in listed if o.city == city]) for city in cities}}
 
 
 def _failure_counts(outcomes: Iterable[CaseOutcome]) -> dict[str, dict[str, int]]:
@@ -176,6 +213,19 @@ def table1_markdown(summary: Mapping[str, Any], command: str, date: str, commit:
         "a refusal is wrong.",
         f"Paper row: {PAPER_SOURCE}.",
     ]
+    refusals = summary.get("refusals")
+    if refusals and refusals["overall"]["n_commands"]:
+        overall = refusals["overall"]
+        parts = ", ".join(f"{part} {n}" for part, n in sorted(overall["by_part"].items()))
+        notes.append(
+            f"Refusals (full system; every command's truth is a task, so each is a false "
+            f"refusal): {overall['refused']} of {overall['n_commands']} commands "
+            f"({100 * overall['rate']:.2f}%); by the acceptance checks {overall['acceptance']}"
+            f"{' (' + parts + ')' if parts else ''}, of which "
+            f"{overall['acceptance_right_without']} "
+            f"({100 * overall['acceptance_right_without'] / overall['n_commands']:.2f}%) would "
+            f"have been grounded right without them; by other errors "
+            f"{overall['refused'] - overall['acceptance']}.")
     ablation = summary.get("ablation")
     if ablation:
         notes += ["", "Landmark-text ablation (REG and the full system re-run per variant, all "

@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from functools import lru_cache
 from typing import Any
 
-from lang2ltl2_grounding.core.errors import GroundingError
+from lang2ltl2_grounding.core.acceptance import ACCEPT_ALL
+from lang2ltl2_grounding.core.errors import CommandRefusedError, GroundingError
 from lang2ltl2_grounding.core.pipeline import GroundingPipeline, referring_phrases
 from lang2ltl2_grounding.core.types import (
     Candidate,
@@ -259,6 +261,12 @@ class CaseScorer:
     def _full_system(pipeline: GroundingPipeline, case: EvalCase) -> tuple[bool, dict[str, Any]]:
         try:
             result = pipeline.ground(case.command, case.robot_xy)
+        except CommandRefusedError as error:
+            # would the command have been grounded right without the acceptance checks?
+            right, _ = CaseScorer._full_system(replace(pipeline, acceptance=ACCEPT_ALL), case)
+            return False, {"refusal": str(error), "kind": type(error).__name__,
+                           "weakest_part": error.weakest_part,
+                           "right_without_acceptance": right}
         except GroundingError as error:
             return False, {"refusal": str(error), "kind": type(error).__name__}
         except Exception as error:  # a crash is scored wrong and shown, not hidden

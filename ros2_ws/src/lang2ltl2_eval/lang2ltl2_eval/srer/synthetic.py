@@ -1,16 +1,22 @@
-"""Synthetic training and evaluation commands for the SRER tagger.
+"""Synthetic training commands for the SRER role tagger.
 
 A command is made from a lifted utterance of the Lang2LTL dataset ("go to a then b, always
-avoid c") by filling each symbol with a referring expression (RE): a landmark name of an OSM
-city file ("Panera Bread"), a kind of place from the OSM tags ("the supermarket", "a chinese
-restaurant"), an image-object phrase ("the red bicycle"), or a spatial RE built from those and
-a relation phrasing ("the red car to the right of the bakery", "the bench between the cafe and
-the bank"). The same symbol gets the same RE everywhere. A quarter of the commands join two
-utterances ("..., and always avoid c") so that composite commands are seen too.
+avoid c") by filling each symbol with a referring expression (RE) whose every token carries
+its role (:mod:`lang2ltl2_grounding.core.srer.roles`): figure, relation, ground, or filler.
+REs are landmark names of the OSM city files ("Panera Bread"), names of the shapes shops and
+places have, many with relation words in them ("Cafe by the Sea", "Bar Near Me", "North
+Market"), kinds of place from the OSM tags with adjectives ("the busy chinese restaurant"),
+objects with attributes ("the small red car"), and spatial REs built from those: a relation
+phrasing of ``core/relations.py``, of the SRER lexicon, or an unlisted one ("a block from"),
+often with a modifier ("slightly west of"), a relative clause or a participle between figure
+and relation ("the van that is parked behind the school", "the scooter standing next to the
+gym"), "between" with two grounds, and figure-less ones ("the east of the station"). The same
+symbol gets the same RE everywhere. A quarter of the commands join two utterances, so 1 to 5
+expressions a command.
 
-The split that the reported accuracy is measured on holds out both some lifted utterances and
-some cities' landmark names (and some object nouns): the evaluation commands combine held-out
-utterances with held-out names, so neither was seen in training.
+The held-out split holds out some lifted utterances, some cities' landmark names and some
+object nouns. The SRER dev set (``data/dev_commands.jsonl``) is written by hand, apart from
+this generator, and never trained on.
 """
 
 from __future__ import annotations
@@ -24,7 +30,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from lang2ltl2_grounding.core.relations import RELATION_PHRASES, RELATIONS
+from lang2ltl2_grounding.core.relations import RELATION_PHRASES
+from lang2ltl2_grounding.core.srer.lexicon import EXTRA_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.text import TOKEN_PATTERN
 from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS
 
@@ -97,19 +104,15 @@ _PLACE_KINDS = (
 )
 _KIND_ADJECTIVES = ("", "", "", "", "big", "small", "new", "old", "nearest", "local", "busy",
                     "crowded", "quiet", "famous", "little", "open", "closed")
-_DETERMINERS = ("the", "the", "the", "the", "the", "a", "a", "that", "this")
+_DETERMINERS = ("the", "the", "the", "the", "the", "a", "a", "that", "this", "the")
 _CONJUNCTIONS = (
     ", and ", " and ", ". ", ", then ", " and then ", "; ", ", also ", ". also ", " while ",
-    ", but ", " but ", ". then ", ", and also ", ", ",
+    ", but ", " but ", ". then ", ", and also ", ", ", ". after that, ", ", after that ",
 )
-# How often each relation is drawn (viewpoint and near ones are the most common in speech).
-_RELATION_WEIGHTS = {relation: 1.0 for relation in RELATIONS}
-_RELATION_WEIGHTS.update({"left of": 2.0, "right of": 2.0, "near": 2.0, "in front of": 1.5,
-                          "behind": 1.5, "next to": 1.5, "between": 1.5})
-_ARTICLE_CONTEXT = frozenset({"single", "finite"})
 _PREFIXES = ("please ", "robot, ", "hey robot, ", "can you ", "i want you to ", "now ",
-             "ok, ", "spot, ", "could you ", "you should ")
-_SUFFIXES = (".", "!", " please", ".", " now", "?")
+             "ok, ", "spot, ", "could you ", "you should ", "i need you to ", "first, ",
+             "alright, ", "would you ", "go ahead and ")
+_SUFFIXES = (".", "!", " please", ".", " now", "?", " thanks", ", thank you.")
 _STREET_ABBREVIATIONS = (("Street", "St"), ("Avenue", "Ave"), ("Boulevard", "Blvd"),
                          ("Road", "Rd"), ("Drive", "Dr"))
 # Motion verbs swapped in for "go to" / "visit" now and then, so unseen verbs do not hide REs.
@@ -117,27 +120,91 @@ _MOTION_VERBS = (
     "fly to", "walk to", "drive to", "run to", "head to", "navigate to", "move to",
     "proceed to", "travel to", "get to", "go over to", "make your way to", "hurry to",
     "roll to", "stroll to", "swing by", "stop at", "approach", "reach", "find", "check out",
-    "inspect", "patrol", "explore", "search", "go near", "come to", "return to",
+    "inspect", "patrol", "explore", "search", "go near", "come to", "return to", "stop by",
+    "pass by", "drop by", "head over to", "go towards", "pull up at", "wait at", "park at",
+    "go find", "look for", "take me to", "bring me to", "deliver this to", "visit",
 )
 #: Longer commands are drawn again (joined utterances can get very long).
-MAX_TOKENS = 70
+MAX_TOKENS = 80
+
+# Words between a figure and its relation: relative clauses and participles (filler).
+_CLAUSES = (
+    "that is", "which is", "that's", "that sits", "which sits", "that stands", "which stands",
+    "standing", "sitting", "located", "situated", "placed", "positioned", "parked", "found",
+    "lying", "waiting", "resting", "that is located", "which is situated", "that you see",
+    "that can be found", "that lies", "that is parked", "which was parked", "you see",
+    "that's sitting", "that's located", "that is found", "that was left", "left", "set",
+    "which lies", "that has been parked", "which is placed", "that is standing", "built",
+    "that was built", "sitting right", "which you can see", "that's been placed", "kept",
+    "that is set", "seen", "which is found", "that we saw", "i mentioned", "that i mentioned",
+    "that stays", "stationed", "that is stationed", "there", "over there", "which stays",
+    "that remains", "that sits there", "that is there", "that are", "which are", "put",
+)
+# Words before a relation that modify it without changing it (filler).
+_MODIFIERS = (
+    "slightly", "just", "directly", "immediately", "somewhat", "roughly", "a bit", "a little",
+    "a little bit", "almost", "exactly", "straight", "a few meters", "a few steps", "mostly",
+    "very", "really", "pretty much", "about", "approximately", "a short distance", "some way",
+    "far", "a tad", "precisely", "more or less", "kind of", "ten meters", "20 m", "a block",
+)
+# Relation phrasings that neither lexicon lists (their span is still a relation to find; the
+# recognizer maps them by embedding similarity).
+_UNLISTED_RELATIONS = (
+    "a block from", "two blocks from", "a short drive from", "on the far side of",
+    "along the edge of", "diagonally across from", "catty-corner to", "downhill from",
+    "upstream of", "in the shadow of", "on the outskirts of", "within sight of", "just past",
+    "beyond", "past", "on the corner by", "at the edge of", "down the lane from",
+    "at the foot of", "a stone's throw away from", "on the near side of", "off to the side of",
+    "on the western flank of", "at the northern tip of", "a little down from",
+    "in the lee of", "round the corner from", "on the heels of", "just shy of",
+)
+_FIGURELESS_RELATIONS = (
+    "the {d} of", "the {d} side of", "the {d}ern side of", "the {d} end of", "the {d}ern part of",
+)
+_FIGURELESS_SIDES = (
+    "the left of", "the right of", "the left side of", "the right side of", "the front of",
+    "the back of", "the rear of", "the left-hand side of", "the right hand side of",
+    "the far side of", "the front side of", "the back side of", "the other side of",
+)
+# Name shapes with relation words in them (the whole name is the figure or ground).
+_NAME_NOUNS = (
+    "Sea", "Park", "Bay", "River", "Lake", "Station", "Square", "Bridge", "Market", "Harbor",
+    "Hill", "Garden", "Green", "Corner", "Mill", "Pier", "Shore", "Tower", "Gate", "Creek",
+    "Wharf", "Common", "Plaza", "Grove", "Valley", "Field", "Falls", "Docks", "Sound", "Bend",
+)
+_NAME_KINDS = (
+    "Cafe", "Bar", "Grill", "Bistro", "Inn", "Hotel", "Diner", "Pub", "Tavern", "Bakery",
+    "Books", "Pizza", "Kitchen", "Deli", "Lounge", "Salon", "Market", "Eatery", "Coffee",
+    "Brewing", "Tacos", "Noodles", "Dental", "Fitness", "Cleaners", "Motel", "Suites",
+)
+_NAME_TEMPLATES = (
+    "{K} by the {N}", "{K} at the {N}", "{K} Near Me", "{K} near the {N}", "The {N} Next Door",
+    "{K} Next Door", "North {N}", "South {N} {K}", "East {N}", "West {N} {K}", "{N} East",
+    "{K} on the {N}", "{K} Across the {N}", "Behind the {N}", "{K} Behind the {N}",
+    "{K} Between the {N}s", "Left Bank {K}", "Right Side {K}", "{N} View {K}", "Northside {K}",
+    "The {K} at {N}", "Bank of the {N}", "{K} of the {N}", "Southeast {N} {K}",
+    "{K} by the {N} Side", "Top of the {N}", "{N} Front {K}", "{K} in Front", "Over the {N}",
+    "Beyond the {N} {K}", "{K} Around the Corner", "{K} Close to Home", "{N}side {K}",
+)
 
 
 @dataclass(frozen=True)
 class Example:
-    """A synthetic command, its RE spans (token index ranges) and the lifted command."""
+    """A synthetic command: its RE spans (token ranges), symbols and each token's role tag."""
 
     tokens: tuple[str, ...]
     #: (start, end) token ranges of the REs, end exclusive, in order.
     spans: tuple[tuple[int, int], ...]
-    #: The RE text of each span's symbol (for checking lifting).
+    #: The symbol of each span.
     symbols: tuple[str, ...]
+    #: One tag of ``core.srer.roles.ROLE_TAGS`` per token.
+    tags: tuple[str, ...] = ()
 
     def to_json(self) -> str:
         """Return the example as one JSON line."""
         return json.dumps(
             {"tokens": list(self.tokens), "spans": [list(s) for s in self.spans],
-             "symbols": list(self.symbols)}
+             "symbols": list(self.symbols), "tags": list(self.tags)}
         )
 
     @staticmethod
@@ -145,7 +212,7 @@ class Example:
         """Return the example of a JSON line written by :meth:`to_json`."""
         data = json.loads(line)
         return Example(tuple(data["tokens"]), tuple(tuple(s) for s in data["spans"]),
-                       tuple(data["symbols"]))
+                       tuple(data["symbols"]), tuple(data.get("tags", ())))
 
 
 def load_lifted_utterances(data_dir: Path) -> list[str]:
@@ -198,6 +265,10 @@ def _kind_phrases(tags: dict[str, str]) -> list[str]:
     return kinds
 
 
+#: One piece of an RE: its text and the role of its tokens ("F", "R", "G" or "X").
+Piece = tuple[str, str]
+
+
 class SyntheticGenerator:
     """Draw synthetic commands from lifted utterances, landmark names and kinds.
 
@@ -207,6 +278,7 @@ class SyntheticGenerator:
         kinds: kinds of place ("supermarket", "thai restaurant").
         objects: image-object nouns ("car", "bench").
         seed: random seed.
+        streets: street names, for intersection-shaped names.
 
     """
 
@@ -219,9 +291,10 @@ class SyntheticGenerator:
         self.objects = list(objects)
         self.random = random.Random(seed)
         by_relation: dict[str, list[str]] = {}
-        for phrase, relation in RELATION_PHRASES.items():
-            by_relation.setdefault(relation, []).append(phrase)
-        self.phrases_by_relation = {k: sorted(v) for k, v in by_relation.items()}
+        for table in (RELATION_PHRASES, EXTRA_RELATION_PHRASES):
+            for phrase, relation in table.items():
+                by_relation.setdefault(relation, []).append(phrase)
+        self.phrases_by_relation = {k: sorted(set(v)) for k, v in by_relation.items()}
         self.relations = sorted(by_relation)
 
     @classmethod
@@ -257,48 +330,54 @@ class SyntheticGenerator:
     def _composed_name(self) -> str:
         """Return a name of the shapes OSM names often have: intersections, "X - Y", "X's"."""
         roll = self.random.random()
-        if self.streets and roll < 0.5:
+        if self.streets and roll < 0.35:
             first, second = self._street(), self._street()
             joint = self.random.choice((" @ ", " & ", " and ", " at ", " / "))
             if joint == " and " and self.random.random() < 0.5:
                 first = re.sub(r"\s+\S+$", "", first)
                 second = re.sub(r"\s+\S+$", "", second) + " Streets"
             return first + joint + second
-        if roll < 0.75:
+        if roll < 0.5:
             return f"{self.random.choice(self.names)} - {self.random.choice(self.names)}"
-        owner = self.random.choice(self.names).split()[0]
-        return f"{owner}'s {self.random.choice(self.kinds).title()}"
+        if roll < 0.65:
+            owner = self.random.choice(self.names).split()[0]
+            return f"{owner}'s {self.random.choice(self.kinds).title()}"
+        template = self.random.choice(_NAME_TEMPLATES)
+        return template.format(K=self.random.choice(_NAME_KINDS),
+                               N=self.random.choice(_NAME_NOUNS))
 
     def _name(self) -> str:
-        if self.random.random() < 0.2:
+        if self.random.random() < 0.25:
             return self._composed_name()
         name = self.random.choice(self.names)
         if self.random.random() < 0.12 and not name.lower().startswith("the "):
             name = "the " + name
         return name
 
+    def _determiner(self, phrase: str) -> str:
+        determiner = self.random.choice(_DETERMINERS)
+        if determiner == "a" and phrase[:1] in "aeiou":
+            determiner = "an"
+        return determiner
+
     def _kind(self) -> str:
         kind = self.random.choice(self.kinds)
         adjective = self.random.choice(_KIND_ADJECTIVES)
-        determiner = self.random.choice(_DETERMINERS)
         phrase = f"{adjective} {kind}".strip()
-        if determiner == "a" and phrase[0] in "aeiou":
-            determiner = "an"
-        return f"{determiner} {phrase}"
+        return f"{self._determiner(phrase)} {phrase}"
 
     def _object(self) -> str:
         noun = self.random.choice(self.objects)
         roll = self.random.random()
-        if roll < 0.45:
+        if roll < 0.4:
             noun = f"{self.random.choice(_COLORS)} {noun}"
-        elif roll < 0.65:
+        elif roll < 0.6:
             noun = f"{self.random.choice(_SIZES)} {noun}"
         elif roll < 0.72:
             noun = f"{self.random.choice(_SIZES)} {self.random.choice(_COLORS)} {noun}"
-        determiner = self.random.choice(_DETERMINERS)
-        if determiner == "a" and noun[0] in "aeiou":
-            determiner = "an"
-        return f"{determiner} {noun}"
+        elif roll < 0.76:
+            noun = f"{self.random.choice(_COLORS)} and {self.random.choice(_COLORS)} {noun}"
+        return f"{self._determiner(noun)} {noun}"
 
     def _simple(self, weights: tuple[float, float, float] = (0.4, 0.35, 0.25)) -> str:
         roll = self.random.random()
@@ -308,19 +387,45 @@ class SyntheticGenerator:
             return self._kind()
         return self._object()
 
-    def referring_expression(self) -> str:
-        """Return one random RE; about 40% of them are spatial."""
-        if self.random.random() < 0.6:
-            return self._simple()
-        relation = self.random.choices(
-            self.relations, weights=[_RELATION_WEIGHTS.get(r, 1.0) for r in self.relations]
-        )[0]
-        phrase = self.random.choice(self.phrases_by_relation[relation])
-        figure = self._simple((0.15, 0.4, 0.45))
+    def _relation_phrase(self) -> tuple[str, str]:
+        """Return (relation phrase, canonical relation or "" for an unlisted one)."""
+        if self.random.random() < 0.06:
+            return self.random.choice(_UNLISTED_RELATIONS), ""
+        relation = self.random.choice(self.relations)
+        return self.random.choice(self.phrases_by_relation[relation]), relation
+
+    def referring_expression(self) -> list[Piece]:
+        """Return one random RE as role pieces; about 45% of them are spatial."""
+        if self.random.random() < 0.55:
+            return [(self._simple(), "F")]
+        if self.random.random() < 0.07:
+            return self._figureless()
+        phrase, relation = self._relation_phrase()
+        pieces: list[Piece] = [(self._simple((0.15, 0.4, 0.45)), "F")]
+        roll = self.random.random()
+        if roll < 0.25:
+            pieces.append((self.random.choice(_CLAUSES), "X"))
+        if self.random.random() < 0.15 and not phrase.startswith(("right", "just", "directly")):
+            pieces.append((self.random.choice(_MODIFIERS), "X"))
+        pieces.append((phrase, "R"))
         if relation == "between":
-            first, second = self._simple(), self._simple()
-            return f"{figure} {phrase} {first} and {second}"
-        return f"{figure} {phrase} {self._simple()}"
+            pieces += [(self._simple(), "G"), (self.random.choice(("and", "and", "&")), "X"),
+                       (self._simple(), "G")]
+        else:
+            pieces.append((self._simple(), "G"))
+        return pieces
+
+    def _figureless(self) -> list[Piece]:
+        """Return an RE without a figure: "the east of the station", "the left side of X"."""
+        if self.random.random() < 0.6:
+            direction = self.random.choice(("north", "south", "east", "west"))
+            template = self.random.choice(_FIGURELESS_RELATIONS)
+            if "ern" in template and self.random.random() < 0.5:
+                direction = self.random.choice(("north", "south", "east", "west"))
+            phrase = template.format(d=direction)
+        else:
+            phrase = self.random.choice(_FIGURELESS_SIDES)
+        return [(phrase, "R"), (self._simple(), "G")]
 
     # -- commands ----------------------------------------------------------------------------
     def _lifted(self) -> str:
@@ -352,38 +457,56 @@ class SyntheticGenerator:
     def _draw(self) -> Example:
         """Return one synthetic command of any length."""
         lifted = self._lifted()
-        if self.random.random() < 0.3:
+        if self.random.random() < 0.35:
             lifted = re.sub(r"\b(go to|visit)\b",
                             lambda _: self.random.choice(_MOTION_VERBS), lifted)
         roll = self.random.random()
-        if roll < 0.1:
+        if roll < 0.12:
             lifted = self.random.choice(_PREFIXES) + lifted
-        elif roll < 0.25:
+        elif roll < 0.3:
             lifted = lifted + self.random.choice(_SUFFIXES)
         pieces = _split_words(lifted)
         symbols = _symbols_of(lifted)
         fills = {symbol: self.referring_expression() for symbol in symbols}
+        # Names with relation words are told apart by their capitals: keep those as written.
         casing = self.random.random()
         tokens: list[str] = []
+        tags: list[str] = []
         spans: list[tuple[int, int]] = []
         span_symbols: list[str] = []
         for index, piece in enumerate(pieces):
             if _is_symbol_token(pieces, index, set(symbols)):
-                words = re.findall(TOKEN_PATTERN, fills[piece])
-                if casing < 0.3:
-                    words = [w.lower() for w in words]
-                spans.append((len(tokens), len(tokens) + len(words)))
+                start = len(tokens)
+                for text, role in fills[piece]:
+                    words = re.findall(TOKEN_PATTERN, text)
+                    if casing < 0.25 and (role != "F" and role != "G" or not _capital_trap(text)):
+                        words = [w.lower() for w in words]
+                    for word in words:
+                        tags.append(("B-" if len(tokens) == start else "I-") + role)
+                        tokens.append(word)
+                spans.append((start, len(tokens)))
                 span_symbols.append(piece)
-                tokens.extend(words)
             else:
-                tokens.extend(re.findall(TOKEN_PATTERN, piece))
+                words = re.findall(TOKEN_PATTERN, piece)
+                tokens.extend(words)
+                tags.extend("O" for _ in words)
         if casing > 0.9 and tokens:
             tokens[0] = tokens[0][:1].upper() + tokens[0][1:]
-        return Example(tuple(tokens), tuple(spans), tuple(span_symbols))
+        return Example(tuple(tokens), tuple(spans), tuple(span_symbols), tuple(tags))
 
     def examples(self, count: int) -> list[Example]:
         """Return ``count`` synthetic commands."""
         return [self.example() for _ in range(count)]
+
+
+_TRAP_WORDS = frozenset(
+    w for phrase in (*RELATION_PHRASES, *EXTRA_RELATION_PHRASES) for w in phrase.split()
+    if w not in ("the", "of", "to", "a", "from", "side", "hand"))
+
+
+def _capital_trap(text: str) -> bool:
+    """Return whether a name holds a relation word (then only its capitals tell it apart)."""
+    return bool({w.lower() for w in text.split()} & _TRAP_WORDS) and text != text.lower()
 
 
 def _split_words(text: str) -> list[str]:
@@ -411,3 +534,6 @@ def _symbols_of(lifted: str) -> list[str]:
         if _is_symbol_token(pieces, index, set(LIFTED_SYMBOLS)) and piece not in found:
             found.append(piece)
     return found
+
+
+_ARTICLE_CONTEXT = frozenset({"single", "finite"})

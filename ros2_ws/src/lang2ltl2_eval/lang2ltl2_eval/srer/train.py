@@ -1,14 +1,15 @@
-"""Train the SRER span tagger on synthetic commands and report held-out accuracy.
+"""Train the SRER role tagger on synthetic commands and report held-out accuracy.
 
     python -m lang2ltl2_eval.srer.train \
         [--data-dir data/lang2ltl] [--out lang2ltl2_grounding/models/srer] \
         [--held-out lang2ltl2_eval/srer/data/held_out.jsonl]
 
-Writes ``tagger.pt`` + ``tagger.pt.sha256`` (the model) and ``metrics.json`` (span accuracy on
-the held-out commands) into ``--out`` (default: the runtime package's shipped model folder), and
-the held-out commands themselves (held-out lifted utterances filled with held-out cities' names
-and object nouns) to ``--held-out`` (default: this package's ``data/held_out.jsonl``). One CPU
-thread; a few minutes.
+Writes ``tagger.pt`` + ``tagger.pt.sha256`` (the model) and ``metrics.json`` (tag and span
+accuracy on the held-out commands, the whole recognizer's exact match on the hand-written dev
+set, ``lang2ltl2_eval.srer.dev``) into ``--out`` (default: the runtime package's shipped model
+folder), and the held-out commands themselves (held-out lifted utterances filled with
+held-out cities' names and object nouns) to ``--held-out`` (default: this package's
+``data/held_out.jsonl``). One CPU thread; about ten minutes.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
+from lang2ltl2_grounding.core.srer.roles import expressions_from_tags
+from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, TAGS, SpanTagger
 
 from lang2ltl2_eval.srer.synthetic import HELD_OUT_FILE, Example, SyntheticGenerator
 
@@ -36,26 +38,23 @@ def _default_data_dir() -> Path:
 
 
 def _tags(example: Example) -> list[int]:
-    """Return the BIO tag ids (O=0, B=1, I=2) of an example."""
-    tags = [0] * len(example.tokens)
-    for start, end in example.spans:
-        tags[start] = 1
-        for position in range(start + 1, end):
-            tags[position] = 2
-    return tags
+    """Return the role tag ids (``TAGS``) of an example."""
+    return [TAGS.index(tag) for tag in example.tags]
 
 
 def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 256
              ) -> dict[str, float]:
-    """Return span accuracy on examples: sentence exact match, span precision/recall/F1."""
-    exact = true_positives = predicted_count = gold_count = 0
+    """Return accuracy on examples: command exact match (spans, and every tag), span P/R/F1."""
+    exact = exact_tags = true_positives = predicted_count = gold_count = 0
     for offset in range(0, len(examples), batch_size):
         batch = examples[offset: offset + batch_size]
-        predictions = tagger.predict_spans([list(e.tokens) for e in batch])
-        for example, predicted in zip(batch, predictions, strict=True):
+        tag_lists = tagger.predict_tags([list(e.tokens) for e in batch])
+        for example, tags in zip(batch, tag_lists, strict=True):
+            predicted = [e.span for e in expressions_from_tags(tags)]
             gold = set(map(tuple, example.spans))
             found = set(predicted)
             exact += gold == found
+            exact_tags += tuple(tags) == tuple(example.tags)
             true_positives += len(gold & found)
             predicted_count += len(found)
             gold_count += len(gold)
@@ -64,6 +63,7 @@ def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 
     return {
         "commands": len(examples),
         "command_exact_match": exact / max(1, len(examples)),
+        "command_exact_tags": exact_tags / max(1, len(examples)),
         "span_precision": precision,
         "span_recall": recall,
         "span_f1": 2 * precision * recall / max(1e-9, precision + recall),
@@ -72,7 +72,7 @@ def evaluate(tagger: SpanTagger, examples: Sequence[Example], batch_size: int = 
 
 def train(
     train_examples: Sequence[Example],
-    epochs: int = 6,
+    epochs: int = 5,
     batch_size: int = 64,
     learning_rate: float = 2e-3,
     word_dropout: float = 0.15,
@@ -134,9 +134,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=DEFAULT_MODEL_PATH.parent)
     parser.add_argument("--held-out", type=Path, default=HELD_OUT_FILE,
                         help="where the held-out commands go (JSON lines)")
-    parser.add_argument("--train-commands", type=int, default=30000)
+    parser.add_argument("--train-commands", type=int, default=32000)
     parser.add_argument("--held-out-commands", type=int, default=1500)
-    parser.add_argument("--epochs", type=int, default=6)
+    parser.add_argument("--epochs", type=int, default=5)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0)
     arguments = parser.parse_args(argv)
@@ -155,6 +155,14 @@ def main(argv: Sequence[str] | None = None) -> int:
           f"held-out names", flush=True)
     tagger = train(train_examples, epochs=arguments.epochs, seed=arguments.seed)
     metrics: dict[str, object] = dict(evaluate(tagger, held_examples))
+    from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
+
+    from lang2ltl2_eval.srer.dev import load_dev_commands, score_commands
+
+    dev_cases = load_dev_commands()
+    metrics["dev_commands"] = len(dev_cases)
+    metrics["dev_exact_match"] = score_commands(
+        EmbeddedSpatialReferenceRecognizer(tagger=tagger), dev_cases)[0]
     metrics["train_commands"] = len(train_examples)
     metrics["epochs"] = arguments.epochs
     metrics["train_seconds"] = round(time.perf_counter() - started, 1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 __all__ = [
+    "CommandRefusedError",
     "GroundingError",
     "InvalidCommandError",
     "ModelFileError",
@@ -44,3 +45,16 @@ class RemoteBackendError(GroundingError):
 
 class ModelFileError(GroundingError):
     """A shipped model file is missing, corrupt, or does not match its checksum."""
+
+
+class CommandRefusedError(GroundingError):
+    """A part of the command's grounding is too weak to stand behind (core/acceptance.py).
+
+    ``weakest_part`` names that part ("task", "translation", "grounding of 'the cafe'", ...);
+    ``confidence`` is its confidence (0 when the part has none, as a command without a verb).
+    """
+
+    def __init__(self, message: str, weakest_part: str = "", confidence: float = 0.0) -> None:
+        super().__init__(message)
+        self.weakest_part = weakest_part
+        self.confidence = confidence

@@ -7,7 +7,7 @@ from typing import Any
 
 from semantic_map.core.model import SemanticMap
 
-from lang2ltl2_grounding.core.pipeline import GroundingPipeline
+from lang2ltl2_grounding.core.pipeline import DEFAULT_AMBIGUITY_MARGIN, GroundingPipeline
 
 __all__ = ["BackendChoice", "build_pipeline"]
 
@@ -29,6 +29,7 @@ def build_pipeline(
     max_distance_m: float = 50.0,
     cache_dir: str | None = None,
     spatial_search: bool = True,
+    ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN,
 ) -> GroundingPipeline:
     """Return a GroundingPipeline over the map with the chosen backends.
 
@@ -36,6 +37,8 @@ def build_pipeline(
     ``$LANG2LTL2_CACHE_DIR`` or ``~/.cache/lang2ltl2/embeddings``, ``""`` for no cache.
     ``spatial_search``: SPG also takes the landmarks near the ground candidates as figure
     candidates, scored by the same ranker (see :mod:`lang2ltl2_grounding.core.spg`).
+    ``ambiguity_margin``: candidates within it of a chosen landmark's score are listed as
+    that grounding's alternatives.
     """
     from lang2ltl2_grounding.core.embeddings import make_embedder, open_embedding_cache
     from lang2ltl2_grounding.core.lt.translator import make_translator
@@ -56,5 +59,6 @@ def build_pipeline(
             landmarks, embedder, max_distance_m, scorer=ranker if spatial_search else None),
         map_name=semantic_map.name,
         top_k=top_k,
+        ambiguity_margin=ambiguity_margin,
     )
 

@@ -18,12 +18,13 @@ from __future__ import annotations
 import inspect
 import time
 from collections.abc import Awaitable, Coroutine, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol, TypeVar, cast
 
 from lang2ltl2_ltl.errors import FormulaError
 from lang2ltl2_ltl.spot_adapter import atomic_propositions, normalize, rename_propositions
 
+from lang2ltl2_grounding.core.acceptance import AcceptancePolicy, weakest
 from lang2ltl2_grounding.core.commands import MAX_COMMAND_CHARACTERS, validate_command
 from lang2ltl2_grounding.core.errors import TranslationError
 from lang2ltl2_grounding.core.types import (
@@ -36,6 +37,7 @@ from lang2ltl2_grounding.core.types import (
 )
 
 __all__ = [
+    "DEFAULT_AMBIGUITY_MARGIN",
     "MAX_COMMAND_CHARACTERS",
     "GroundingPipeline",
     "LandmarkRankerProtocol",
@@ -46,6 +48,7 @@ __all__ = [
     "ground_formula",
     "referring_phrases",
     "validate_command",
+    "with_alternatives",
 ]
 
 _T = TypeVar("_T")
@@ -156,6 +159,24 @@ def _complete_without_suspending(coroutine: Coroutine[Any, Any, _T]) -> _T:
     )
 
 
+#: Default of ``GroundingPipeline.ambiguity_margin`` (and the grounding node's parameter).
+DEFAULT_AMBIGUITY_MARGIN = 0.05
+
+
+def with_alternatives(grounding: SymbolGrounding, margin: float) -> SymbolGrounding:
+    """Return ``grounding`` with its close alternatives listed.
+
+    They are the other candidates, best first, whose score is at least the chosen landmark's
+    minus ``margin`` (a score difference; 0 lists exact ties). The chosen landmark stays the
+    grounding; the alternatives let an interface ask "which cafe?" when two landmarks fit
+    the expression almost equally well.
+    """
+    floor = float(grounding.score) - margin - 1e-9  # float noise: a tie is a tie
+    close = tuple(candidate for candidate in grounding.candidates
+                  if candidate.landmark_id != grounding.landmark_id and candidate.score >= floor)
+    return replace(grounding, alternatives=close)
+
+
 def _elapsed_ms(since: float) -> float:
     return (time.perf_counter() - since) * 1e3
 
@@ -170,6 +191,17 @@ class GroundingPipeline:
     grounder: PredicateGrounderProtocol
     map_name: str = ""
     top_k: int = 10
+    #: What each part must show for the command to be accepted (core/acceptance.py).
+    acceptance: AcceptancePolicy = field(default_factory=AcceptancePolicy)
+    #: Candidates scoring within this of the chosen landmark are listed as its alternatives.
+    ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.ambiguity_margin <= 1.0:
+            raise ValueError(
+                f"ambiguity_margin must be in [0, 1] (a score difference), got "
+                f"{self.ambiguity_margin}; 0 lists exact ties only"
+            )
 
     def ground(self, command: str, robot_xy: tuple[float, float] = (0.0, 0.0)) -> GroundingResult:
         """Ground one command with synchronous steps; the same orchestration as ground_async.
@@ -187,18 +219,24 @@ class GroundingPipeline:
         Validates the command, runs SRER + lifting, LT and its check against the lifted
         command, REG (one batch for every phrase of the command) and SPG (one call per
         predicate, in order), and substitutes the chosen landmarks into the lifted formula.
-        Records each step's wall time in ``timings_ms``. Raises a GroundingError subclass with
-        a sentence on failure, or whatever a step raises.
+        After each step ``acceptance`` checks its part (the phrases and the task, the
+        translation's confidence, each grounding's similarity) and refuses the command with a
+        CommandRefusedError naming a part too weak to stand behind; the result's
+        ``confidence`` and ``weakest_part`` are those of its weakest part. Records each step's
+        wall time in ``timings_ms``. Raises a GroundingError subclass with a sentence on
+        failure, or whatever a step raises.
         """
         timings: dict[str, float] = {}
         started = time.perf_counter()
         text = validate_command(command)
         lifted = await _resolve(self.recognizer.recognize(text))
+        self.acceptance.check_lifted(lifted)
         timings["srer_ms"] = _elapsed_ms(started)
 
         step = time.perf_counter()
         translation = await _resolve(self.translator.translate(lifted.lifted_command))
         lifted_ltl = check_translation(lifted, translation)
+        parts = [self.acceptance.check_translation(lifted, translation)]
         timings["lt_ms"] = _elapsed_ms(step)
 
         step = time.perf_counter()
@@ -209,6 +247,7 @@ class GroundingPipeline:
                 f"the landmark ranker answered {len(ranked)} candidate lists for "
                 f"{len(phrases)} phrases ({phrases!r})"
             )
+        parts += self.acceptance.check_phrases(phrases, ranked)
         timings["reg_ms"] = _elapsed_ms(step)
 
         step = time.perf_counter()
@@ -217,11 +256,14 @@ class GroundingPipeline:
         for predicate in lifted.predicates:
             figure_candidates = next(candidates)
             ground_candidates = [next(candidates) for _ in predicate.grounds]
-            groundings.append(await _resolve(
-                self.grounder(predicate, figure_candidates, ground_candidates, robot_xy)))
+            grounding = await _resolve(
+                self.grounder(predicate, figure_candidates, ground_candidates, robot_xy))
+            groundings.append(with_alternatives(grounding, self.ambiguity_margin))
+        parts += self.acceptance.check_groundings(lifted.predicates, groundings)
         timings["spg_ms"] = _elapsed_ms(step)
 
         ltl = ground_formula(lifted_ltl, groundings)
+        least = weakest(parts)
         timings["total_ms"] = _elapsed_ms(started)
         return GroundingResult(
             command=text,
@@ -232,6 +274,8 @@ class GroundingPipeline:
             groundings=tuple(groundings),
             map_name=self.map_name,
             timings_ms=timings,
+            confidence=least.confidence,
+            weakest_part=least.name,
         )
 
     def with_map(self, ranker: LandmarkRankerProtocol, map_name: str) -> GroundingPipeline:

@@ -92,7 +92,10 @@ def landmark_description(landmark: Landmark) -> str:
     else:
         text = f"a {kind}" if kind else ""
     captions = [caption.text for caption in landmark.captions if caption.text.strip()]
-    return ". ".join(part for part in [text, *captions] if part) or landmark.id.replace("_", " ")
+    # With nothing else, the id; but not for an image-only landmark, whose id is the map
+    # builder's label of what it drew (the image speaks only through its captions).
+    fallback = "an unnamed landmark" if landmark.images else landmark.id.replace("_", " ")
+    return ". ".join(part for part in [text, *captions] if part) or fallback
 
 
 class LandmarkRanker:

@@ -46,6 +46,10 @@ test only: |f| <= ``max_distance_m``. That same test applies to every relation w
 ground: a figure farther than ``max_distance_m`` from its ground (50 m outdoors, 2 m indoors)
 satisfies nothing.
 
+``at`` is not one of the paper's 19 (it is in :data:`EXTRA_RELATIONS`): "the car at the
+bank", a figure at a place. Near-like with a smaller distance: |f| <= ``AT_DISTANCE_FRACTION``
+x ``max_distance_m`` (20 m outdoors, 0.8 m indoors).
+
 ``between`` (two grounds G1, G2): the strip between the two lines through G1 and G2
 perpendicular to the segment G1G2, i.e. the projection of F on the segment falls strictly
 inside it (0 < t < 1), and F is at most ``max_distance_m`` from the segment.
@@ -69,7 +73,9 @@ if TYPE_CHECKING:
     from lang2ltl2_grounding.core.embeddings import TextEmbedder
 
 __all__ = [
+    "AT_DISTANCE_FRACTION",
     "CARDINAL_RELATIONS",
+    "EXTRA_RELATIONS",
     "DEFAULT_MAX_DISTANCE_M",
     "NEAR_RELATIONS",
     "RELATIONS",
@@ -102,6 +108,10 @@ CARDINAL_RELATIONS: tuple[str, ...] = (
 RELATIONS: tuple[str, ...] = (
     *VIEWPOINT_RELATIONS, *NEAR_RELATIONS, "between", *CARDINAL_RELATIONS
 )
+#: Relations beyond the paper's 19 (geometry in the module docstring): "at".
+EXTRA_RELATIONS: tuple[str, ...] = ("at",)
+#: ``at`` holds within this fraction of ``max_distance_m`` (a smaller "near").
+AT_DISTANCE_FRACTION = 0.4
 
 # Unit direction of each cardinal relation and the half-angle of its wedge (degrees).
 _CARDINAL_WEDGES: dict[str, tuple[tuple[float, float], float]] = {
@@ -236,7 +246,7 @@ def _add_cardinal(phrases: dict[str, str], spelling: str, canonical: str) -> Non
 
 #: Every phrasing the recognizer and the resolver know -> canonical relation name.
 RELATION_PHRASES: dict[str, str] = _build_phrases()
-for _name in RELATIONS:
+for _name in (*RELATIONS, *EXTRA_RELATIONS):
     RELATION_PHRASES.setdefault(_name, _name)
 
 
@@ -319,9 +329,10 @@ def satisfies(
     ``relation`` is a canonical name (see :data:`RELATIONS`); the geometry is the one in this
     module's docstring. ``robot_xy`` matters only for the viewpoint relations.
     """
-    if relation not in RELATIONS:
+    if relation not in RELATIONS and relation not in EXTRA_RELATIONS:
         raise SpatialRelationError(
-            f"unknown spatial relation {relation!r}; use one of: {', '.join(RELATIONS)}"
+            f"unknown spatial relation {relation!r}; use one of: "
+            f"{', '.join((*RELATIONS, *EXTRA_RELATIONS))}"
         )
     expected = ground_count(relation)
     if len(ground_xys) != expected:
@@ -341,6 +352,8 @@ def satisfies(
         return False
     if relation in NEAR_RELATIONS:
         return True
+    if relation == "at":
+        return distance <= AT_DISTANCE_FRACTION * max_distance_m
     if distance < _EPSILON:
         return False
     if relation in _CARDINAL_WEDGES:

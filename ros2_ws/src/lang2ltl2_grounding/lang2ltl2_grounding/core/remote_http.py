@@ -1,12 +1,16 @@
-"""A small client for OpenAI-compatible HTTP APIs (chat completions and embeddings).
+"""A small client for OpenAI-compatible HTTP APIs (chat completions, with images, and embeddings).
 
 Every remote backend of the grounding core (SRER, LT, REG) talks to its server through
 :class:`OpenAICompatibleClient`: OpenAI itself, vLLM, Ollama (``/v1``), llama.cpp's server, or
 anything else that speaks ``POST {base_url}/chat/completions`` and ``POST
 {base_url}/embeddings``. The key comes from an environment variable named by the caller (never
 from a parameter file). Timeouts, retries with exponential backoff on connection errors, 429
-and 5xx answers, and one exception type, :class:`~lang2ltl2_grounding.core.errors.
+and 5xx answers (a ``Retry-After`` of a 429 or 503 is honoured, up to
+:data:`MAX_RETRY_AFTER_S`), and one exception type, :class:`~lang2ltl2_grounding.core.errors.
 RemoteBackendError`, whose message names the server, what went wrong, and what to check.
+The key's value never appears in a message: text that comes from the server (an error body,
+a malformed answer) is passed through :meth:`OpenAICompatibleClient.redact` first, and the
+backends built on the client redact the model answers they quote the same way.
 
 Only the standard library is used, so importing this module costs nothing.
 """
@@ -24,13 +28,25 @@ from typing import Any
 
 from lang2ltl2_grounding.core.errors import RemoteBackendError
 
-__all__ = ["DEFAULT_API_KEY_ENV", "OpenAICompatibleClient", "RemoteOptions"]
+__all__ = [
+    "DEFAULT_API_KEY_ENV",
+    "MAX_RETRY_AFTER_S",
+    "REDACTED",
+    "OpenAICompatibleClient",
+    "RemoteOptions",
+]
 
 #: Environment variable read for the API key when the caller names none.
 DEFAULT_API_KEY_ENV = "OPENAI_API_KEY"
 
 #: HTTP statuses worth retrying: rate limits and transient server errors.
 _RETRYABLE_STATUSES = frozenset({408, 409, 429, 500, 502, 503, 504})
+
+#: The longest server-requested wait (``Retry-After``) honoured before a retry, in seconds.
+MAX_RETRY_AFTER_S = 30.0
+
+#: What replaces the API key's value wherever server text is quoted in a message.
+REDACTED = "[redacted]"
 
 
 @dataclass(frozen=True)
@@ -80,6 +96,15 @@ class OpenAICompatibleClient:
         self._open = opener or urllib.request.urlopen
         self._sleep = sleep
 
+    def redact(self, text: str) -> str:
+        """Return ``text`` with the API key's value (if one is set) replaced by [redacted].
+
+        For any text a message quotes from the server or the model: a server may echo the
+        key it was sent (some echo it in their 401 answers).
+        """
+        key = os.environ.get(self.options.api_key_env, "")
+        return text.replace(key, REDACTED) if key else text
+
     def post_json(self, path: str, payload: dict[str, Any]) -> dict[str, Any]:
         """POST ``payload`` to ``{base_url}/{path}`` and return the decoded JSON answer.
 
@@ -94,16 +119,20 @@ class OpenAICompatibleClient:
         body = json.dumps(payload).encode("utf-8")
         attempts = max(1, self.options.max_retries + 1)
         reason = "no attempt made"
+        retry_after = 0.0
         for attempt in range(attempts):
             if attempt:
-                self._sleep(self.options.backoff_s * (2 ** (attempt - 1)))
+                backoff = self.options.backoff_s * (2 ** (attempt - 1))
+                self._sleep(max(backoff, retry_after))
+                retry_after = 0.0
             request = urllib.request.Request(url, data=body, headers=headers, method="POST")
             try:
                 with self._open(request, timeout=self.options.timeout_s) as response:
                     raw = response.read()
             except urllib.error.HTTPError as error:
-                detail = _error_detail(error)
+                detail = self.redact(_error_detail(error))
                 reason = f"HTTP {error.code}{': ' + detail if detail else ''}"
+                retry_after = _retry_after_s(error)
                 if error.code in (401, 403):
                     raise RemoteBackendError(
                         f"the remote server {url} refused the request ({reason}); put a valid "
@@ -116,14 +145,19 @@ class OpenAICompatibleClient:
                     ) from error
                 continue
             except (urllib.error.URLError, TimeoutError, OSError) as error:
-                reason = str(getattr(error, "reason", error)) or type(error).__name__
+                cause = getattr(error, "reason", error)
+                if isinstance(cause, TimeoutError):
+                    reason = f"no answer within timeout_s = {self.options.timeout_s:g} s"
+                else:
+                    reason = self.redact(str(cause) or type(error).__name__)
                 continue
             try:
                 answer = json.loads(raw.decode("utf-8"))
             except (UnicodeDecodeError, json.JSONDecodeError) as error:
                 raise RemoteBackendError(
                     f"the remote server {url} answered with something that is not JSON "
-                    f"({raw[:80]!r}); check that base_url points at an OpenAI-compatible API"
+                    f"({self.redact(repr(raw[:80]))}); check that base_url points at an "
+                    "OpenAI-compatible API"
                 ) from error
             if not isinstance(answer, dict):
                 raise RemoteBackendError(
@@ -136,7 +170,7 @@ class OpenAICompatibleClient:
             f"check that it is running and that base_url is right, or use the embedded backend"
         )
 
-    def chat(self, messages: Sequence[dict[str, str]], **parameters: Any) -> str:
+    def chat(self, messages: Sequence[dict[str, Any]], **parameters: Any) -> str:
         """Return the text of the first choice of a chat completion.
 
         ``parameters`` go into the request as they are (``temperature``, ``max_tokens``,
@@ -159,6 +193,20 @@ class OpenAICompatibleClient:
             )
         return content
 
+    def chat_with_image(self, question: str, image: bytes, mime_type: str = "image/png",
+                        **parameters: Any) -> str:
+        """Return a vision model's answer to ``question`` about one encoded image.
+
+        The image goes as an ``image_url`` content part holding a ``data:`` URI (base64), the
+        OpenAI vision message format that vLLM, Ollama and llama.cpp's server also accept.
+        """
+        import base64
+
+        uri = f"data:{mime_type};base64,{base64.b64encode(image).decode('ascii')}"
+        content = [{"type": "text", "text": question},
+                   {"type": "image_url", "image_url": {"url": uri}}]
+        return self.chat([{"role": "user", "content": content}], **parameters)
+
     def embeddings(self, texts: Sequence[str]) -> list[list[float]]:
         """Return one embedding vector per text, in the order of ``texts``."""
         if not texts:
@@ -178,6 +226,16 @@ class OpenAICompatibleClient:
                 f"for {len(texts)} texts (or vectors of different lengths); check the server"
             )
         return vectors
+
+
+def _retry_after_s(error: urllib.error.HTTPError) -> float:
+    """Return the seconds a 429/503 answer's ``Retry-After`` asks for (capped), else 0."""
+    value = error.headers.get("Retry-After", "") if error.headers else ""
+    try:
+        seconds = float(value)
+    except ValueError:
+        return 0.0  # absent, or an HTTP date: the exponential backoff decides
+    return min(max(seconds, 0.0), MAX_RETRY_AFTER_S)
 
 
 def _error_detail(error: urllib.error.HTTPError) -> str:

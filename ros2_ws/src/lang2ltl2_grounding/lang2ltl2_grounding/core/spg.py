@@ -19,6 +19,11 @@ bakery is east; REG's own top k keep their scores as they are. Score of a combin
 figure score x the product of its ground scores; each figure keeps its best combination; ties
 go to the smaller landmark id. The result's candidates are the figures satisfying the
 relation, best first, as many as REG gave figure candidates.
+
+A predicate without a figure ("the east of the station", SRER's figure ``""``) names a place:
+its candidates are every landmark within ``max_distance_m`` of a ground candidate, scored
+1 / (1 + distance to the nearest ground / ``max_distance_m``), so the landmark satisfying the
+relation nearest its ground is chosen (REG's figure candidates are not used).
 """
 
 from __future__ import annotations
@@ -149,7 +154,13 @@ def ground_predicate(
         )
     combinations = _ground_combinations(ground_candidates, by_id)
     nearby: list[Candidate] = []
-    if scorer is not None:
+    if not predicate.figure:
+        # No figure ("the east of the station"): a place there; any landmark satisfying the
+        # relation will do, the nearest to a ground candidate best.
+        figure_candidates = _places_near(
+            combinations, index if index is not None else LandmarkIndex(by_id.values()),
+            by_id, max_distance_m)
+    elif scorer is not None:
         nearby = _nearby_figures(
             predicate.figure or predicate.expression, figure_candidates, combinations,
             scorer, index if index is not None else LandmarkIndex(by_id.values()),
@@ -284,6 +295,28 @@ def _nearby_figures(
     floor = float(scorer.min_similarity)
     return [Candidate(landmark_id, score) for landmark_id, score in scores.items()
             if score >= floor]
+
+
+def _places_near(
+    combinations: Sequence[tuple[tuple[Landmark, ...], float]],
+    index: LandmarkIndex,
+    by_id: Mapping[str, Landmark],
+    max_distance_m: float,
+) -> list[Candidate]:
+    """Return the landmarks near the ground combinations, scored 1 / (1 + d / max_distance_m).
+
+    ``d`` is the distance to the nearest ground landmark: a figure-less expression's place is
+    the landmark closest to its ground among those satisfying the relation.
+    """
+    distances: dict[str, float] = {}
+    for grounds, _ in combinations:
+        for ground in grounds:
+            for landmark_id in index.within((ground.x, ground.y), max_distance_m):
+                landmark = by_id[landmark_id]
+                distance = float(np.hypot(landmark.x - ground.x, landmark.y - ground.y))
+                distances[landmark_id] = min(distance, distances.get(landmark_id, np.inf))
+    return [Candidate(landmark_id, 1.0 / (1.0 + distance / max_distance_m))
+            for landmark_id, distance in sorted(distances.items())]
 
 
 _RESOLVERS: dict[int, tuple[object, RelationResolver]] = {}

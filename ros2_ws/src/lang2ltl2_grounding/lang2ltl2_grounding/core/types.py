@@ -70,6 +70,9 @@ class SymbolGrounding:
     landmark_id: str
     score: float
     candidates: tuple[Candidate, ...] = ()
+    #: The other candidates within the pipeline's ambiguity margin of the chosen one's score,
+    #: best first; empty when the choice is clear (the chosen landmark is grounded anyway).
+    alternatives: tuple[Candidate, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -84,3 +87,8 @@ class GroundingResult:
     groundings: tuple[SymbolGrounding, ...]
     map_name: str = ""
     timings_ms: dict[str, float] = field(default_factory=dict)
+    #: How far the system stands behind the result, in [0, 1]: the lowest of its parts'
+    #: confidences (the translator's, each phrase's and grounding's similarity).
+    confidence: float = 1.0
+    #: The part that set ``confidence`` ("translation", "grounding of 'the cafe'", ...).
+    weakest_part: str = ""

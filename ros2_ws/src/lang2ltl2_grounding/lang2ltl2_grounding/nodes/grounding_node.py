@@ -12,10 +12,20 @@ is relative (``lang2ltl2_grounding.names``), so the graph runs under a namespace
 Service callbacks are coroutines: the pipeline awaits the step adapters, which await the
 module services' futures, answered in a separate reentrant callback group of a
 MultiThreadedExecutor, so no callback ever blocks the executor waiting on another.
+
+The latest command wins: ``nl_command`` messages are numbered in arrival order (from 1; the
+subscription's callback is mutually exclusive and only numbers the command and starts its
+grounding as a task, so commands are numbered in the order they were taken). Each is answered
+on ``grounded_ltl`` with its ``sequence``; a result whose command was overtaken by a newer one
+before it was answered is published with ``superseded`` true and success false, and the
+planner and the base never execute it. Every command ends in a published result or failure:
+a module node that dies while answering fails the step within ``server_check_period_s``.
 """
 
 from __future__ import annotations
 
+import threading
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -56,7 +66,7 @@ from lang2ltl2_grounding.conversions import (
     translation_from_response,
 )
 from lang2ltl2_grounding.core.errors import GroundingError
-from lang2ltl2_grounding.core.pipeline import GroundingPipeline
+from lang2ltl2_grounding.core.pipeline import DEFAULT_AMBIGUITY_MARGIN, GroundingPipeline
 from lang2ltl2_grounding.core.types import (
     Candidate,
     LiftedCommand,
@@ -75,11 +85,12 @@ from lang2ltl2_grounding.names import (
     SPG_SERVICE,
     SRER_SERVICE,
 )
+from lang2ltl2_grounding.parameters import AcceptanceParameters
 
 
 @dataclass(frozen=True)
-class GroundingConfig:
-    """Parameters of the grounding node, read once at start."""
+class GroundingConfig(AcceptanceParameters):
+    """Parameters of the grounding node, read once at start (and when it accepts a command)."""
 
     srer_service: str = field(default=SRER_SERVICE, metadata=describe(
         "the srer node's service (SRER + lifting), relative to the graph's namespace"))
@@ -95,6 +106,12 @@ class GroundingConfig:
         "landmark candidates kept per phrase (paper: 10)"))
     executor_threads: int = field(default=4, metadata=describe(
         "threads of the node's MultiThreadedExecutor"))
+    server_check_period_s: float = field(default=0.5, metadata=describe(
+        "how often a pending module call checks that its node is still running (a node that "
+        "died fails the step at once instead of after service_timeout_s)"))
+    ambiguity_margin: float = field(default=DEFAULT_AMBIGUITY_MARGIN, metadata=describe(
+        "candidates scoring within this of a symbol's chosen landmark are listed as its "
+        "alternatives (SymbolGrounding.alternatives: 'which cafe?'); 0: exact ties only"))
 
 
 class StepError(Exception):
@@ -104,7 +121,8 @@ class StepError(Exception):
 class ModuleService:
     """One module node's service, awaited from a coroutine, with the node's timeout.
 
-    Raises StepError when the service has no server, when it does not answer within
+    Raises StepError when the service has no server, when its server goes away while the call
+    is pending (checked every ``check_period_s``), when it does not answer within
     ``timeout_s`` (a timer cancels the future), or when it answers ``success: false`` (its
     error passed through).
     """
@@ -116,12 +134,14 @@ class ModuleService:
         step: str,
         timeout_s: float,
         callback_group: CallbackGroup,
+        check_period_s: float = 0.5,
     ) -> None:
         self._node = node
         self._client = client
         self._step = step
         self._timeout_s = timeout_s
         self._callback_group = callback_group
+        self._check_period_s = min(check_period_s, timeout_s)
 
     async def call(self, request: Any) -> Any:
         """Return the module node's successful response to ``request``."""
@@ -132,13 +152,31 @@ class ModuleService:
                 f"the {self._step} node is not running (service {served} has no server); "
                 "start the whole graph with 'make up'")
         future = client.call_async(request)
+        deadline = time.monotonic() + self._timeout_s
+        why: list[str] = []
+
+        def check() -> None:
+            if future.done():
+                return
+            if not client.service_is_ready():
+                why.append("gone")
+                future.cancel()
+            elif time.monotonic() >= deadline:
+                why.append("timeout")
+                future.cancel()
+
         timer = self._node.create_timer(
-            self._timeout_s, future.cancel, callback_group=self._callback_group)
+            self._check_period_s, check, callback_group=self._callback_group)
         try:
             response = await future
         finally:
             timer.cancel()
             self._node.destroy_timer(timer)
+        if why and why[0] == "gone":
+            raise StepError(
+                f"the {self._step} node stopped while answering (its service "
+                f"{self._node.resolve_service_name(client.srv_name)} lost its server); "
+                "send the command again once the node is back")
         if future.cancelled() or response is None:
             raise StepError(
                 f"the {self._step} node did not answer within {self._timeout_s:.0f} s; "
@@ -208,15 +246,21 @@ class GroundingNode(Node):
         self._spg = self.create_client(
             GroundSpatialPredicate, self.config.spg_service, callback_group=self._clients_group)
         steps = ModuleNodeSteps(*(
-            ModuleService(self, client, step, self.config.service_timeout_s, self._clients_group)
+            ModuleService(self, client, step, self.config.service_timeout_s, self._clients_group,
+                          self.config.server_check_period_s)
             for client, step in (
                 (self._srer, "srer"), (self._lt, "lt"), (self._reg, "reg"), (self._spg, "spg"))
         ))
         self._pipeline = GroundingPipeline(
             recognizer=steps, translator=steps, ranker=steps, grounder=steps.ground_predicate,
-            top_k=self.config.top_k)
+            top_k=self.config.top_k, acceptance=self.config.acceptance_policy(),
+            ambiguity_margin=self.config.ambiguity_margin)
         self._robot_xy = (0.0, 0.0)
         self._map_name = ""
+        #: nl_command sequence numbers: the last one given, and the newest command's.
+        self._sequence_lock = threading.Lock()
+        self._last_sequence = 0
+        self._commands_group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(
             SemanticMapMsg, MAP_TOPIC, self._on_map, MAP_QOS, callback_group=self._state_group)
         self.create_subscription(
@@ -225,7 +269,7 @@ class GroundingNode(Node):
         self._publisher = self.create_publisher(GroundedLTL, GROUNDED_LTL_TOPIC, STREAM_QOS)
         commands = self.create_subscription(
             String, NL_COMMAND_TOPIC, self._on_command, STREAM_QOS,
-            callback_group=self._requests_group)
+            callback_group=self._commands_group)
         self.create_service(
             GroundCommand, GROUND_COMMAND_SERVICE, self._on_ground_command,
             callback_group=self._requests_group)
@@ -248,9 +292,53 @@ class GroundingNode(Node):
         response.result = message
         return response
 
-    async def _on_command(self, message: String) -> None:
-        result = await self.ground(message.data)
+    def _on_command(self, message: String) -> None:
+        # Mutually exclusive and quick: commands are numbered in the order they were taken;
+        # the grounding itself runs as a task, so commands are grounded side by side.
+        with self._sequence_lock:
+            self._last_sequence += 1
+            sequence = self._last_sequence
+        executor = self.executor
+        if executor is None:  # not spun by an executor: nothing could answer it later
+            self._publish_result(self._failure(
+                message.data, "the grounding node is not being spun; restart it"), sequence)
+            return
+        executor.create_task(self._ground_command_message, message.data, sequence)
+
+    async def _ground_command_message(self, command: str, sequence: int) -> None:
+        result: GroundedLTL | None = None
+        try:
+            result = await self.ground(command)  # never raises
+        finally:
+            if result is None:  # the task was torn down mid-way (node shutting down)
+                result = self._failure(
+                    command, "the grounding node stopped while grounding this command; "
+                             "send it again once the node is back")
+            self._publish_result(result, sequence)
+
+    @property
+    def last_sequence(self) -> int:
+        """The sequence number given to the newest nl_command (0 before the first)."""
+        with self._sequence_lock:
+            return self._last_sequence
+
+    def _publish_result(self, result: GroundedLTL, sequence: int) -> None:
+        """Publish the answer to command ``sequence``, superseded when a newer one came."""
+        newest = self.last_sequence
+        result.sequence = sequence
+        if sequence < newest:
+            result.superseded = True
+            result.success = False
+            result.error = (
+                f"superseded: command #{newest} arrived before this one (#{sequence}) was "
+                "answered; only the latest command is executed")
+            self.get_logger().info(
+                f"command #{sequence} {result.command[:80]!r} superseded by #{newest}")
         self._publisher.publish(result)
+
+    def _failure(self, command: str, error: str) -> GroundedLTL:
+        return grounded_ltl_msg(None, command=command, error=error,
+                                stamp=self.get_clock().now().to_msg())
 
     async def ground(self, command: str) -> GroundedLTL:
         """Ground one command through the module nodes; never raises."""
@@ -260,7 +348,8 @@ class GroundingNode(Node):
             result = await pipeline.ground_async(command, self._robot_xy)
         except (GroundingError, StepError) as error:
             self.get_logger().warning(f"cannot ground {command[:80]!r}: {error}")
-            return grounded_ltl_msg(None, command=command, error=str(error), stamp=stamp)
+            return grounded_ltl_msg(None, command=command, error=str(error), stamp=stamp,
+                                    weakest_part=getattr(error, "weakest_part", ""))
         except Exception as error:  # noqa: BLE001 - a node must answer, never die
             self.get_logger().error(f"internal error grounding {command[:80]!r}: {error!r}")
             return grounded_ltl_msg(

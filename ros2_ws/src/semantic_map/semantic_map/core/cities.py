@@ -8,6 +8,13 @@ rendered image each. Objects are spread evenly among the text landmarks, then ev
 out on the street grid of :mod:`semantic_map.core.lang2ltl_layout`. The same call gives the same
 map, byte for byte.
 
+What the images show stays in the pixels: an image-only object has no name, no tags and no
+caption (its id, e.g. ``red_bicycle``, is only a proposition name), and a storefront's facade
+colour is in no text. Captions come from the pixels afterwards
+(:func:`semantic_map.core.captioning.caption_map`, ``lang2ltl2 map caption``; ``map build``
+runs the offline captioners by default). What the builder drew is its own record,
+:func:`drawn_facts` (the evaluation's truth for image references), never part of the map.
+
 | city | source files | text landmarks | image-only objects | total |
 | --- | --- | --- | --- | --- |
 | city1 | chicago_1 | 6 | 3 | 9 |
@@ -34,15 +41,18 @@ from semantic_map.core.ids import assign_landmark_ids
 from semantic_map.core.lang2ltl_layout import LandmarkSpec, layout_map, read_lang2ltl_landmarks
 from semantic_map.core.model import SemanticMap
 from semantic_map.core.paths import lang2ltl_data_folder
-from semantic_map.core.real_positions import REAL_CITIES, build_real_city
+from semantic_map.core.real_positions import REAL_CITIES, build_real_city, real_drawn_facts
 from semantic_map.core.render_images import (
     OBJECT_KINDS,
-    write_object_image,
-    write_storefront_image,
+    DrawnFacts,
+    facade_colour_for,
+    save_object_image,
+    save_storefront_image,
 )
 from semantic_map.core.storage import save_map
 
-__all__ = ["BENCHMARK_CITIES", "CITIES", "CitySpec", "build_city", "object_specs"]
+__all__ = ["BENCHMARK_CITIES", "CITIES", "CitySpec", "DrawnFacts", "build_city", "drawn_facts",
+           "object_specs"]
 
 LANG2LTL_ATTRIBUTION = """# Attribution
 
@@ -107,12 +117,12 @@ def _select_text(pool: list[LandmarkSpec], count: int, minimum_cafes: int) -> li
     return [pool[i] for i in sorted(chosen)]
 
 
-def object_specs(count: int) -> list[LandmarkSpec]:
-    """Return the first ``count`` image-only objects: no name, tags object and colour."""
+def object_specs(count: int) -> list[tuple[LandmarkSpec, DrawnFacts]]:
+    """Return the first ``count`` image-only objects: no name, no tags, and what is drawn."""
     if count > len(_OBJECTS):
         raise MapBuildError(f"at most {len(_OBJECTS)} image-only objects, {count} wanted")
-    return [LandmarkSpec(name="", tags={"object": kind, "colour": colour},
-                         id_name=f"{colour} {OBJECT_KINDS[kind]}")
+    return [(LandmarkSpec(name="", tags={}, id_name=f"{colour} {OBJECT_KINDS[kind]}"),
+             DrawnFacts("object", colour, object_kind=kind))
             for kind, colour in _OBJECTS[:count]]
 
 
@@ -136,18 +146,9 @@ def _interleave(text: list[LandmarkSpec], objects: list[LandmarkSpec]) -> list[L
     return merged
 
 
-def build_city(name: str, folder: str | os.PathLike[str], data_folder: str | Path | None = None,
-               progress: Callable[[int, int], None] | None = None) -> SemanticMap:
-    """Build city ``name`` (``CITIES``) into ``folder`` (map.json, images/, ATTRIBUTION.md).
-
-    ``data_folder`` is the Lang2LTL data folder (default: the repository's data/lang2ltl);
-    ``progress(done, total)`` is called as images are rendered. An existing images/ folder in
-    ``folder`` is replaced. Returns the map that was saved. The real-position cities
-    (``auckland``, ``blackstone``) are built by :func:`semantic_map.core.real_positions.
-    build_real_city`, ``data_folder`` then being the folder of their files (data/osm_real).
-    """
-    if name in REAL_CITIES:
-        return build_real_city(name, folder, data_folder, progress).semantic_map
+def _plan(name: str, data_folder: str | Path | None
+          ) -> tuple[CitySpec, list[LandmarkSpec], list[str], dict[str, DrawnFacts]]:
+    """Return a benchmark city's spec, its landmark specs and ids, and what each image shows."""
     if name not in CITIES:
         raise MapBuildError(f"unknown city '{name}'; known: {', '.join(CITIES)}, "
                             f"{', '.join(REAL_CITIES)}, helsinki")
@@ -157,24 +158,65 @@ def build_city(name: str, folder: str | os.PathLike[str], data_folder: str | Pat
     for source in city.sources:
         pool += read_lang2ltl_landmarks(data / "osm_landmarks" / source)
     text = _select_text(pool, city.text_landmarks, city.minimum_cafes)
-    specs = _interleave(text, object_specs(city.objects))
+    objects = object_specs(city.objects)
+    drawn_objects = {id(spec): facts for spec, facts in objects}
+    specs = _interleave(text, [spec for spec, _ in objects])
     ids = assign_landmark_ids(spec.id_source() for spec in specs)
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    shutil.rmtree(folder / "images", ignore_errors=True)
+    facts: dict[str, DrawnFacts] = {}
     storefront_count = 0
-    rendered: list[LandmarkSpec] = []
-    for index, (spec, landmark_id) in enumerate(zip(specs, ids, strict=True)):
-        image = None
-        if "object" in spec.tags:
-            image = write_object_image(folder, landmark_id, spec.tags["object"],
-                                       spec.tags["colour"])
+    for spec, landmark_id in zip(specs, ids, strict=True):
+        if id(spec) in drawn_objects:
+            facts[landmark_id] = drawn_objects[id(spec)]
         elif has_storefront(spec):
             storefront_count += 1
             if storefront_count % 2 == 1:
-                image = write_storefront_image(folder, landmark_id, spec.name)
-        if image is not None:
-            spec = replace(spec, images=(image.image,), captions=(image.caption,))
+                facts[landmark_id] = DrawnFacts("storefront", facade_colour_for(spec.name),
+                                                sign_text=spec.name)
+    return city, specs, ids, facts
+
+
+def drawn_facts(name: str, data_folder: str | Path | None = None) -> dict[str, DrawnFacts]:
+    """Return, per landmark id of city ``name``, what the builder drew in its image.
+
+    The builder's own record (the same plan :func:`build_city` renders), computed without
+    rendering: the evaluation's truth for references by what an image shows. Landmarks without
+    an image are absent. The real-position cities (``REAL_CITIES``) answer through
+    :func:`semantic_map.core.real_positions.real_drawn_facts`, ``data_folder`` then being the
+    folder of their files. Raises MapBuildError for a city in neither ``CITIES`` nor
+    ``REAL_CITIES``.
+    """
+    if name in REAL_CITIES:
+        return real_drawn_facts(name, data_folder)
+    return _plan(name, data_folder)[3]
+
+
+def build_city(name: str, folder: str | os.PathLike[str], data_folder: str | Path | None = None,
+               progress: Callable[[int, int], None] | None = None) -> SemanticMap:
+    """Build city ``name`` (``CITIES``) into ``folder`` (map.json, images/, ATTRIBUTION.md).
+
+    ``data_folder`` is the Lang2LTL data folder (default: the repository's data/lang2ltl);
+    ``progress(done, total)`` is called as images are rendered. An existing images/ folder in
+    ``folder`` is replaced. The images carry no captions (module docstring). Returns the map
+    that was saved. The real-position cities (``auckland``, ``blackstone``) are built by
+    :func:`semantic_map.core.real_positions.build_real_city`, ``data_folder`` then being the
+    folder of their files (data/osm_real).
+    """
+    if name in REAL_CITIES:
+        return build_real_city(name, folder, data_folder, progress).semantic_map
+    city, specs, ids, facts = _plan(name, data_folder)
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.rmtree(folder / "images", ignore_errors=True)
+    rendered: list[LandmarkSpec] = []
+    for index, (spec, landmark_id) in enumerate(zip(specs, ids, strict=True)):
+        drawn = facts.get(landmark_id)
+        if drawn is not None:
+            if drawn.image_kind == "object":
+                image = save_object_image(folder, landmark_id, drawn.object_kind, drawn.colour)
+            else:
+                image = save_storefront_image(folder, landmark_id, drawn.sign_text,
+                                              drawn.colour)
+            spec = replace(spec, images=(image,))
         rendered.append(spec)
         if progress is not None:
             progress(index + 1, len(specs))

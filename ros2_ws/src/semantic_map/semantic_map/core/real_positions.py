@@ -29,8 +29,14 @@ as in ``data/osm_real/``). What becomes what:
   second storefront-like landmark a rendered storefront image, as :mod:`semantic_map.core.cities`
   does; ``blackstone`` (6 landmarks) adds the image-only objects of the paper's scene there
   (``BLACKSTONE_OBJECTS``: chairs, cars, bicycle racks) at fixed offsets in metres from named
-  landmarks (invented positions, documented there), each with a rendered image and caption and
-  the same tags as the other cities' objects. The same call gives the same map, byte for byte.
+  landmarks (invented positions, documented there), each with a rendered image. The same call
+  gives the same map, byte for byte.
+- What the images show stays in the pixels, as in the other cities: an image-only object has
+  no name, no tags and no caption (its id, e.g. ``red_chair``, is only a proposition name), and
+  no landmark gets a caption from the builder. Captions come from the pixels afterwards
+  (``lang2ltl2 map build`` runs the offline captioners, :mod:`semantic_map.core.captioning`).
+  What the builder drew is its own record, :func:`real_drawn_facts` (also through
+  :func:`semantic_map.core.cities.drawn_facts`), never part of the map.
 """
 
 from __future__ import annotations
@@ -54,8 +60,10 @@ from semantic_map.core.osm_import import EARTH_RADIUS
 from semantic_map.core.paths import osm_real_data_folder
 from semantic_map.core.render_images import (
     OBJECT_KINDS,
-    write_object_image,
-    write_storefront_image,
+    DrawnFacts,
+    facade_colour_for,
+    save_object_image,
+    save_storefront_image,
 )
 from semantic_map.core.storage import save_map
 
@@ -73,9 +81,13 @@ __all__ = [
     "lattice_map",
     "map_from_real_json",
     "read_real_landmarks",
+    "real_drawn_facts",
 ]
 
 _LOGGER = logging.getLogger(__name__)
+#: Reading the record repeats the build's reading of the file: its warnings were given then.
+_RECORD_LOGGER = logging.getLogger(f"{__name__}.record")
+_RECORD_LOGGER.setLevel(logging.ERROR)
 #: Past this many lattice waypoints the landmarks are too far apart for one lattice map.
 MAX_LATTICE_WAYPOINTS = 20_000
 
@@ -382,7 +394,8 @@ def _place(landmark_file: RealLandmarkFile, objects: Sequence[PlacedObject]
                                 f"placed from landmark '{item.anchor}', which the file does not "
                                 "place")
         ax, ay = by_name[item.anchor]
-        spec = LandmarkSpec(name="", tags={"object": item.kind, "colour": item.colour},
+        # No name, no tags: what the object is and its colour are only in its image.
+        spec = LandmarkSpec(name="", tags={},
                             id_name=f"{item.colour} {OBJECT_KINDS[item.kind]}")
         placed.append(_Placed(spec, ax + item.east, ay + item.north,
                               {"placed": f"{item.east:g} m east, {item.north:g} m north of "
@@ -412,6 +425,55 @@ def map_from_real_json(path: str | os.PathLike[str], name: str | None = None,
 
 
 
+@dataclass(frozen=True)
+class _RealCityPlan:
+    """A real city before rendering: the file read, what is placed where, ids, what is drawn."""
+
+    spec: RealCitySpec
+    landmark_file: RealLandmarkFile
+    placed: list[_Placed]
+    ids: list[str]
+    origin: tuple[float, float]
+    #: Per landmark id, what its image shows (landmarks without an image are absent).
+    facts: dict[str, DrawnFacts]
+
+
+def _plan(name: str, data_folder: str | Path | None,
+          logger: logging.Logger | None = None) -> _RealCityPlan:
+    """Read real city ``name``'s file and decide, without rendering, every landmark's image."""
+    if name not in REAL_CITIES:
+        raise MapBuildError(f"unknown real city '{name}'; known: {', '.join(REAL_CITIES)}")
+    city = REAL_CITIES[name]
+    data = Path(data_folder) if data_folder is not None else osm_real_data_folder()
+    landmark_file = read_real_landmarks(data / city.source, logger)
+    placed, origin = _place(landmark_file, city.objects)
+    ids = assign_landmark_ids(item.spec.id_source() for item in placed)
+    facts: dict[str, DrawnFacts] = {}
+    storefront_count = 0
+    file_landmarks = len(landmark_file.landmarks)
+    for index, (item, landmark_id) in enumerate(zip(placed, ids, strict=True)):
+        if index >= file_landmarks:  # _place puts the objects after the file's landmarks
+            drawn = city.objects[index - file_landmarks]
+            facts[landmark_id] = DrawnFacts("object", drawn.colour, object_kind=drawn.kind)
+        elif city.storefront_images and has_storefront(item.spec):
+            storefront_count += 1
+            if storefront_count % 2 == 1:
+                facts[landmark_id] = DrawnFacts("storefront", facade_colour_for(item.spec.name),
+                                                sign_text=item.spec.name)
+    return _RealCityPlan(city, landmark_file, placed, ids, origin, facts)
+
+
+def real_drawn_facts(name: str, data_folder: str | Path | None = None
+                     ) -> dict[str, DrawnFacts]:
+    """Return, per landmark id of real city ``name``, what the builder drew in its image.
+
+    The builder's own record (the same plan :func:`build_real_city` renders), computed without
+    rendering: the evaluation's truth for references by what an image shows. Landmarks without
+    an image are absent. Raises MapBuildError for a city not in ``REAL_CITIES`` or a bad file.
+    """
+    return _plan(name, data_folder, _RECORD_LOGGER).facts
+
+
 def build_real_city(name: str, folder: str | os.PathLike[str],
                     data_folder: str | Path | None = None,
                     progress: Callable[[int, int], None] | None = None,
@@ -420,38 +482,32 @@ def build_real_city(name: str, folder: str | os.PathLike[str],
 
     ``data_folder`` holds the city's source file (default: the repository's data/osm_real);
     ``progress(done, total)`` is called as images are rendered. An existing images/ folder in
-    ``folder`` is replaced. Returns the saved map and the build report.
+    ``folder`` is replaced. The images carry no captions (module docstring). Returns the saved
+    map and the build report.
     """
-    if name not in REAL_CITIES:
-        raise MapBuildError(f"unknown real city '{name}'; known: {', '.join(REAL_CITIES)}")
-    city = REAL_CITIES[name]
-    data = Path(data_folder) if data_folder is not None else osm_real_data_folder()
-    landmark_file = read_real_landmarks(data / city.source, logger)
-    placed, (lat0, lon0) = _place(landmark_file, city.objects)
-    ids = assign_landmark_ids(item.spec.id_source() for item in placed)
+    plan = _plan(name, data_folder, logger)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(folder / "images", ignore_errors=True)
-    storefront_count = 0
     rendered: list[tuple[LandmarkSpec, float, float, dict[str, str]]] = []
-    for index, (item, landmark_id) in enumerate(zip(placed, ids, strict=True)):
+    for index, (item, landmark_id) in enumerate(zip(plan.placed, plan.ids, strict=True)):
         spec = item.spec
-        image = None
-        if "object" in spec.tags:
-            image = write_object_image(folder, landmark_id, spec.tags["object"],
-                                       spec.tags["colour"])
-        elif city.storefront_images and has_storefront(spec):
-            storefront_count += 1
-            if storefront_count % 2 == 1:
-                image = write_storefront_image(folder, landmark_id, spec.name)
-        if image is not None:
-            spec = replace(spec, images=(image.image,), captions=(image.caption,))
+        drawn = plan.facts.get(landmark_id)
+        if drawn is not None:
+            if drawn.image_kind == "object":
+                image = save_object_image(folder, landmark_id, drawn.object_kind, drawn.colour)
+            else:
+                image = save_storefront_image(folder, landmark_id, drawn.sign_text,
+                                              drawn.colour)
+            spec = replace(spec, images=(image,))
         rendered.append((spec, item.x, item.y, item.annotations))
         if progress is not None:
-            progress(index + 1, len(placed))
-    semantic_map = lattice_map(name, rendered, ids)
+            progress(index + 1, len(plan.placed))
+    semantic_map = lattice_map(name, rendered, plan.ids)
     save_map(semantic_map, folder)
+    city, landmark_file = plan.spec, plan.landmark_file
     objects = ", image-only objects and their positions" if city.objects else ""
+    lat0, lon0 = plan.origin
     (folder / ATTRIBUTION_FILE).write_text(
         REAL_ATTRIBUTION.format(source=city.source, lat0=lat0, lon0=lon0, objects=objects),
         encoding="utf-8")

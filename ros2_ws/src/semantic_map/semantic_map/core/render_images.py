@@ -1,9 +1,13 @@
 """Rendered street-level images: storefronts (sign text, facade colour) and image-only objects.
 
 Where no real photos are available offline, the city builder draws them with OpenCV so that the
-facts are in the pixels (the sign's text, the facade's colour, the object's shape and colour),
-and writes a Caption(source="rendered") that says the same in words. Everything is
-deterministic: the same name gives the same colour and the same bytes.
+facts are in the pixels (the sign's text, the facade's colour, the object's shape and colour).
+:func:`save_storefront_image` and :func:`save_object_image` write the image only: the benchmark
+cities take their captions from the pixels (:mod:`semantic_map.core.captioning`), never from the
+parameters the image was drawn with; what they drew is their own record, :class:`DrawnFacts`.
+:func:`write_storefront_image` and :func:`write_object_image` also return a
+Caption(source="rendered") that states the drawn facts in words (no city builder uses them).
+Everything is deterministic: the same name gives the same colour and the same bytes.
 """
 
 from __future__ import annotations
@@ -23,10 +27,13 @@ __all__ = [
     "IMAGE_SIZE",
     "OBJECT_KINDS",
     "RENDERED_SOURCE",
+    "DrawnFacts",
     "RenderedImage",
     "facade_colour_for",
     "render_object",
     "render_storefront",
+    "save_object_image",
+    "save_storefront_image",
     "write_object_image",
     "write_storefront_image",
 ]
@@ -71,6 +78,21 @@ class RenderedImage:
 
     image: ImageRef
     caption: Caption
+
+
+@dataclass(frozen=True)
+class DrawnFacts:
+    """What a city builder drew into one landmark's image: its record, kept out of the map.
+
+    ``image_kind`` is "object" (``object_kind`` painted ``colour``) or "storefront" (a facade of
+    ``colour`` with a sign reading ``sign_text``). The builders keep it
+    (:func:`semantic_map.core.cities.drawn_facts`) as the evaluation's truth about the pixels.
+    """
+
+    image_kind: str
+    colour: str
+    object_kind: str = ""
+    sign_text: str = ""
 
 
 def _ascii(text: str) -> str:
@@ -235,30 +257,52 @@ def _write(image: np.ndarray, map_folder: Path, relative: str) -> None:
     target.write_bytes(encoded.tobytes())
 
 
-def write_storefront_image(map_folder: str | Path, landmark_id: str, name: str,
-                           facade_colour: str | None = None) -> RenderedImage:
+def save_storefront_image(map_folder: str | Path, landmark_id: str, name: str,
+                          facade_colour: str | None = None) -> ImageRef:
     """Render the storefront of ``name`` into ``map_folder/images/<landmark_id>.png``.
 
-    Returns the image reference (kind "storefront") and a rendered caption stating the facade
-    colour and the sign text, the facts the picture shows.
+    The facade is ``facade_colour`` (default :func:`facade_colour_for`); returns the image
+    reference (kind "storefront") and writes no caption.
     """
     colour = facade_colour or facade_colour_for(name)
     relative = f"images/{landmark_id}.png"
     _write(render_storefront(name, colour), Path(map_folder), relative)
+    return ImageRef(relative, "storefront")
+
+
+def save_object_image(map_folder: str | Path, landmark_id: str, kind: str, colour: str
+                      ) -> ImageRef:
+    """Render a ``colour`` ``kind`` into ``map_folder/images/<landmark_id>.png`` (kind "object").
+
+    Returns the image reference and writes no caption.
+    """
+    relative = f"images/{landmark_id}.png"
+    _write(render_object(kind, colour), Path(map_folder), relative)
+    return ImageRef(relative, "object")
+
+
+def write_storefront_image(map_folder: str | Path, landmark_id: str, name: str,
+                           facade_colour: str | None = None) -> RenderedImage:
+    """Render the storefront of ``name`` (:func:`save_storefront_image`), with a caption.
+
+    Returns the image reference and a rendered caption stating the facade colour and the sign
+    text, the facts the picture shows.
+    """
+    colour = facade_colour or facade_colour_for(name)
+    image = save_storefront_image(map_folder, landmark_id, name, colour)
     caption = Caption(f"A storefront with a {colour} facade and a sign reading '{name}'.",
                       RENDERED_SOURCE)
-    return RenderedImage(ImageRef(relative, "storefront"), caption)
+    return RenderedImage(image, caption)
 
 
 def write_object_image(map_folder: str | Path, landmark_id: str, kind: str, colour: str
                        ) -> RenderedImage:
-    """Render a ``colour`` ``kind`` into ``map_folder/images/<landmark_id>.png`` (kind "object").
+    """Render a ``colour`` ``kind`` (:func:`save_object_image`), with a caption.
 
-    Returns the image reference and a rendered caption ("A red bicycle parked on the sidewalk.").
+    Returns the image reference and a rendered caption ("A red bicycle on the sidewalk.").
     """
-    relative = f"images/{landmark_id}.png"
-    _write(render_object(kind, colour), Path(map_folder), relative)
+    image = save_object_image(map_folder, landmark_id, kind, colour)
     article = "An" if colour[0] in "aeiou" else "A"
     caption = Caption(f"{article} {colour} {OBJECT_KINDS[kind]} on the sidewalk.",
                       RENDERED_SOURCE)
-    return RenderedImage(ImageRef(relative, "object"), caption)
+    return RenderedImage(image, caption)

@@ -10,7 +10,8 @@ HTTP goes through the package's shared standard-library client (``core/remote_ht
 timeouts per request, retries with exponential backoff on HTTP 429 and 5xx, connection errors
 and timeouts; other HTTP errors fail at once. The API key is read from the environment variable
 named by ``api_key_env`` (no Authorization header is sent when it is unset, which local servers
-such as vLLM, Ollama or llama.cpp accept).
+such as vLLM, Ollama or llama.cpp accept); its value is redacted from every error message, the
+model's quoted answers included.
 """
 
 from __future__ import annotations
@@ -171,10 +172,10 @@ class RemoteTranslator:
             try:
                 return Translation(parse_answer(second, command), confidence=1.0)
             except RemoteTranslationError as error:
-                raise RemoteTranslationError(
+                raise RemoteTranslationError(self._client.redact(
                     f"the remote model ({self.model!r}) gave no valid formula for {command!r} in "
                     f"two tries: {error}; rephrase the command or use the embedded backend"
-                ) from error
+                )) from error
 
     def translate(self, lifted_command: str) -> Translation:
         """Translate one lifted command; raise TranslationError / RemoteTranslationError."""

@@ -35,12 +35,13 @@ from __future__ import annotations
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
 import torch
 
 from lang2ltl2_grounding.core.errors import ModelFileError
 from lang2ltl2_grounding.core.lt.patterns import SYMBOLS
+from lang2ltl2_grounding.core.minilm import MiniLM, load_minilm
 
 __all__ = [
     "CONTEXTUAL",
@@ -97,7 +98,7 @@ def _load_once(shared: dict[str, _Loaded], model_path: str, read: Callable[[Path
 
 def _packaged_path(model_path: Path | str | None) -> str:
     if model_path is None:
-        from lang2ltl2_grounding.core.embeddings import packaged_model_path
+        from lang2ltl2_grounding.core.model_files import packaged_model_path
 
         return packaged_model_path()
     return str(model_path)
@@ -161,7 +162,6 @@ class WordVectors:
 class ContextualWordVectors:
     """Command -> one frozen vector per word: MiniLM's contextual outputs, mean per word."""
 
-    _shared: dict[str, tuple[Any, Any]] = {}
     #: Per model folder, shared by every instance: what ``precompute`` stored, and the
     #: bounded run-time cache.
     _kept_by_path: dict[str, dict[tuple[str, ...], torch.Tensor]] = {}
@@ -194,49 +194,31 @@ class ContextualWordVectors:
         for cache in cls._cache_by_path.values():
             cache.clear()
 
-    @staticmethod
-    def _read(folder: Path) -> tuple[Any, Any]:
-        from transformers import AutoModel, AutoTokenizer
-
-        tokenizer = AutoTokenizer.from_pretrained(str(folder))
-        encoder = AutoModel.from_pretrained(str(folder)).eval()
-        for parameter in encoder.parameters():
-            parameter.requires_grad_(False)
-        return tokenizer, encoder
-
-    @staticmethod
-    def _read_bfloat16(folder: Path) -> tuple[Any, Any]:
-        tokenizer, encoder = ContextualWordVectors._read(folder)
-        return tokenizer, encoder.to(torch.bfloat16)
-
-    def _load(self) -> tuple[Any, Any]:
-        if self.bfloat16:
-            return _load_once(self._shared, self.model_path, self._read_bfloat16, "MiniLM",
-                              variant="|bfloat16")
-        return _load_once(self._shared, self.model_path, self._read, "MiniLM")
+    def _load(self) -> MiniLM:
+        dtype = torch.bfloat16 if self.bfloat16 else torch.float32
+        return load_minilm(self.model_path, dtype)
 
     def parameter_count(self) -> int:
         """Return the number of (frozen) parameters of MiniLM."""
-        return sum(parameter.numel() for parameter in self._load()[1].parameters())
+        return self._load().parameter_count()
 
     def _compute(self, commands: Sequence[tuple[str, ...]]) -> list[torch.Tensor]:
         """Run MiniLM over commands (word tuples) in length-sorted batches; one matrix each."""
-        tokenizer, encoder = self._load()
+        minilm = self._load()
         order = sorted(range(len(commands)), key=lambda i: len(commands[i]))
         out: list[torch.Tensor] = [torch.zeros(0)] * len(commands)
         with torch.inference_mode():
             for start in range(0, len(order), self.batch_size):
                 rows = order[start: start + self.batch_size]
-                texts = [[SYMBOL_PLACEHOLDERS.get(w, w) for w in commands[i]] for i in rows]
-                encoded = tokenizer(texts, is_split_into_words=True, padding=True,
-                                    truncation=True, return_tensors="pt")
-                outputs = encoder(**encoded, output_hidden_states=self.all_layers)
-                # (batch, pieces, layers, 384): one layer, or the embeddings and all six
-                hidden = (torch.stack(outputs.hidden_states, dim=2) if self.all_layers
-                          else outputs.last_hidden_state.unsqueeze(2)).float()
+                encoded = minilm.tokenize_words(
+                    [[SYMBOL_PLACEHOLDERS.get(w, w) for w in commands[i]] for i in rows])
+                layers = minilm.hidden_states(encoded)  # (7, batch, pieces, 384)
+                # (batch, pieces, layers, 384): the last layer, or the embeddings and all six
+                hidden = (layers.permute(1, 2, 0, 3) if self.all_layers
+                          else layers[-1].unsqueeze(2)).float()
                 for position, row in enumerate(rows):
                     words = torch.tensor([-1 if w is None else w
-                                          for w in encoded.word_ids(position)])
+                                          for w in encoded.word_ids[position]])
                     real = words >= 0
                     # words cut off by truncation (over 512 pieces) keep a zero vector
                     sums = torch.zeros(len(commands[row]), *hidden.shape[2:])

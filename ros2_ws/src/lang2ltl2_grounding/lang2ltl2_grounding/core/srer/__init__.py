@@ -5,9 +5,11 @@
     >>> lifted.lifted_command, lifted.predicates[0].relation
     ('visit a', 'right of')
 
-Backends: ``"embedded"`` (a BiGRU span tagger trained by this project, committed under
-``models/srer/``, CPU, offline) and ``"remote"`` (an OpenAI-compatible chat model). Both share
-the deterministic relation parser (:mod:`.parser`) and lifting (:mod:`.lifting`).
+Backends: ``"embedded"`` (a BiGRU role tagger trained by this project, committed under
+``models/srer/``, CPU, offline: it marks each expression and its figure / relation / ground
+words, :mod:`.roles`) and ``"remote"`` (an OpenAI-compatible chat model). Both share lifting
+(:mod:`.lifting`); the deterministic relation parser (:mod:`.parser`) reads expressions that
+come without their parts.
 Importing this package does not import torch; loading the embedded model does.
 """
 
@@ -41,12 +43,12 @@ SpatialReferenceRecognizer = EmbeddedSpatialReferenceRecognizer | RemoteSpatialR
 def make_recognizer(backend: str = "embedded", **options: Any) -> SpatialReferenceRecognizer:
     """Return a recognizer: ``"embedded"`` or ``"remote"``.
 
-    Embedded options: ``model_path``, ``threads``; remote options: ``base_url``, ``model``,
-    ``api_key_env``, ``timeout_s``, ``max_retries``, ``backoff_s``. Options that belong to the
-    other backend are ignored.
+    Embedded options: ``model_path``, ``threads``, ``embedder``; remote options: ``base_url``,
+    ``model``, ``api_key_env``, ``timeout_s``, ``max_retries``, ``backoff_s``. Options that
+    belong to the other backend are ignored.
     """
     if backend == "embedded":
-        allowed = {"model_path", "threads", "tagger"}
+        allowed = {"model_path", "threads", "tagger", "embedder"}
         return EmbeddedSpatialReferenceRecognizer(
             **{k: v for k, v in options.items() if k in allowed}
         )

@@ -1,30 +1,45 @@
-"""The embedded SRER backend: the committed BiGRU span tagger, then lifting and parsing."""
+"""The embedded SRER backend: the committed role tagger, relation reading, then lifting."""
 
 from __future__ import annotations
 
 import threading
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
+from lang2ltl2_grounding.core.srer.parser import ParsedExpression
+from lang2ltl2_grounding.core.srer.relation_matcher import RelationMatcher
+from lang2ltl2_grounding.core.srer.roles import RoleExpression, canonical_relation
 from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
-from lang2ltl2_grounding.core.srer.text import tokenize
+from lang2ltl2_grounding.core.srer.text import Token, tokenize
 from lang2ltl2_grounding.core.types import LiftedCommand
 
+if TYPE_CHECKING:
+    from lang2ltl2_grounding.core.embeddings import TextEmbedder
+
 __all__ = ["EmbeddedSpatialReferenceRecognizer"]
+
+_ARTICLES = frozenset({"the", "a", "an"})
 
 
 class EmbeddedSpatialReferenceRecognizer:
     """Find, parse and lift the referring expressions of a command, offline, on the CPU.
 
-    The span tagger (about 1 M parameters, ``models/srer/tagger.pt``, checked against its
-    SHA-256) marks each referring expression; :func:`~lang2ltl2_grounding.core.srer.lifting.
-    lift` assigns symbols and parses each expression into figure / relation / grounds.
+    The role tagger (about 1 M parameters, ``models/srer/tagger.pt``, checked against its
+    SHA-256) marks each referring expression and the role of each of its words: figure,
+    relation, ground(s), filler (:mod:`~lang2ltl2_grounding.core.srer.roles`). The relation
+    words are read by :class:`~lang2ltl2_grounding.core.srer.relation_matcher.RelationMatcher`
+    (lexicons first, then embedding similarity, or a refusal naming the phrase);
+    :func:`~lang2ltl2_grounding.core.srer.lifting.lift` assigns the symbols.
 
     Args:
         model_path: the tagger file; default: the committed model.
         tagger: an already loaded tagger (overrides ``model_path``).
         threads: torch CPU threads for inference (1: the embedded backend shares the CPU).
+        embedder: text embedder for unlisted relation phrases; None: the packaged
+            all-MiniLM-L6-v2, loaded only when such a phrase first appears.
 
     """
 
@@ -33,6 +48,7 @@ class EmbeddedSpatialReferenceRecognizer:
         model_path: Path | str = DEFAULT_MODEL_PATH,
         tagger: SpanTagger | None = None,
         threads: int = 1,
+        embedder: TextEmbedder | None = None,
     ) -> None:
         if tagger is None:
             import torch
@@ -41,7 +57,20 @@ class EmbeddedSpatialReferenceRecognizer:
                 torch.set_num_threads(threads)
             tagger = SpanTagger.load(Path(model_path))
         self.tagger = tagger
+        self.relations = RelationMatcher(embedder)
         self._lock = threading.Lock()
+
+    def _tag_many(self, commands: Sequence[str], batch_size: int = 128
+                  ) -> list[tuple[list[Token], list[RoleExpression]]]:
+        tokenized = [tokenize(command) for command in commands]
+        results: list[tuple[list[Token], list[RoleExpression]]] = []
+        for offset in range(0, len(tokenized), batch_size):
+            batch = tokenized[offset: offset + batch_size]
+            with self._lock:
+                found = self.tagger.predict_expressions([[t.text for t in tokens]
+                                                         for tokens in batch])
+            results.extend(zip(batch, found, strict=True))
+        return results
 
     def find_expressions(self, command: str) -> list[tuple[int, int]]:
         """Return the character spans (start, end) of the REs of an already validated command."""
@@ -51,22 +80,67 @@ class EmbeddedSpatialReferenceRecognizer:
         self, commands: Sequence[str], batch_size: int = 128
     ) -> list[list[tuple[int, int]]]:
         """Return :meth:`find_expressions` of each command, tagging them in batches."""
-        tokenized = [tokenize(command) for command in commands]
-        results: list[list[tuple[int, int]]] = []
-        for offset in range(0, len(tokenized), batch_size):
-            batch = tokenized[offset: offset + batch_size]
-            with self._lock:
-                spans = self.tagger.predict_spans([[t.text for t in tokens] for tokens in batch])
-            for tokens, found in zip(batch, spans, strict=True):
-                results.append([(tokens[s].start, tokens[e - 1].end) for s, e in found]
-                               if tokens else [])
-        return results
+        return [[(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
+                for tokens, found in self._tag_many(commands, batch_size)]
 
     def recognize(self, command: str) -> LiftedCommand:
         """Return the lifted command and one spatial predicate per symbol.
 
         Raises InvalidCommandError (empty, over 2,000 characters, not text) and
-        UnsupportedCommandError (no referring expression, more than five).
+        UnsupportedCommandError (no referring expression, more than five, a relation that is
+        not supported or not similar enough to a known one).
         """
-        text = validate_command(command)
-        return lift(text, self.find_expressions(text))
+        return self.recognize_many([command])[0]
+
+    def recognize_many(self, commands: Sequence[str]) -> list[LiftedCommand]:
+        """Return :meth:`recognize` of each command, tagging them in batches (errors raise)."""
+        texts = [validate_command(command) for command in commands]
+        lifted = []
+        for text, (tokens, found) in zip(texts, self._tag_many(texts), strict=True):
+            spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
+            parses = [self._parse(text, tokens, expression) for expression in found]
+            lifted.append(lift(text, spans, parses))
+        return lifted
+
+    def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression
+               ) -> ParsedExpression:
+        """Return the relation / figure / grounds of one tagged expression."""
+        start, end = expression.span
+        if not expression.relation:
+            return ParsedExpression("", _substring(text, tokens, start, end), ())
+        phrase = " ".join(tokens[p].text for p in expression.relation).replace(" - ", "-")
+        grounds = [(s, e) for s, e in expression.grounds]
+        listed = canonical_relation(phrase, READ_RELATION_PHRASES)
+        if listed == "between" and len(grounds) == 1:
+            grounds = _split_at_and(tokens, *grounds[0]) or grounds
+        elif listed not in (None, "between") and len(grounds) > 1:
+            grounds = [(grounds[0][0], grounds[-1][1])]
+        elif len(grounds) > 2:
+            grounds = [grounds[0], (grounds[1][0], grounds[-1][1])]
+        whole = _substring(text, tokens, start, end)
+        relation = self.relations.match(phrase, len(grounds), whole)
+        figure = ""
+        if expression.figure is not None:
+            figure = _strip_article(_substring(text, tokens, *expression.figure))
+        return ParsedExpression(
+            relation, figure,
+            tuple(_strip_article(_substring(text, tokens, s, e)) for s, e in grounds))
+
+
+def _substring(text: str, tokens: Sequence[Token], start: int, end: int) -> str:
+    """Return the command's text from token ``start`` to token ``end`` (exclusive)."""
+    return text[tokens[start].start: tokens[end - 1].end]
+
+
+def _strip_article(phrase: str) -> str:
+    """Return the phrase without a leading article (when more words follow)."""
+    first, _, rest = phrase.partition(" ")
+    return rest.strip() if first.lower() in _ARTICLES and rest.strip() else phrase
+
+
+def _split_at_and(tokens: Sequence[Token], start: int, end: int) -> list[tuple[int, int]]:
+    """Split one ground run of a "between" at its first inner "and" / "&" (or nothing)."""
+    for position in range(start + 1, end - 1):
+        if tokens[position].text.lower() in ("and", "&"):
+            return [(start, position), (position + 1, end)]
+    return []

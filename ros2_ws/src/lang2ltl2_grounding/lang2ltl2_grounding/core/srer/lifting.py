@@ -6,6 +6,11 @@ so "visit the bank at most twice, and go to the bank only after the park" lifts 
 most twice, and go to a only after b". Outside the expressions, a standalone word that is a
 symbol (the article "a": "take a left, then go to the bank") is written "an" (or left out, for
 b c d h), so the lifted command's symbols are exactly the expressions.
+
+Each expression's relation, figure and grounds come from the recognizer (the embedded role
+tagger gives them with its spans) or, when it gives none, from the deterministic
+:func:`~lang2ltl2_grounding.core.srer.parser.parse_expression`. An expression without a figure
+("the east of the station": a place east of the station) is a predicate with an empty figure.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from collections.abc import Sequence
 
 from lang2ltl2_grounding.core.commands import MAX_COMMAND_CHARACTERS, validate_command
 from lang2ltl2_grounding.core.errors import UnsupportedCommandError
-from lang2ltl2_grounding.core.srer.parser import parse_expression
+from lang2ltl2_grounding.core.srer.parser import ParsedExpression, parse_expression
 from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, SpatialPredicate
 
 __all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
@@ -38,15 +43,21 @@ def expression_key(expression: str) -> str:
     return key
 
 
-def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
+def lift(command: str, spans: Sequence[tuple[int, int]],
+         parses: Sequence[ParsedExpression | None] | None = None) -> LiftedCommand:
     """Return the lifted command for character ``spans`` (start, end) of the REs of ``command``.
 
-    Raises UnsupportedCommandError when there is no span, more distinct expressions than
-    symbols, or an expression that gives a relation but no landmark to find.
+    ``parses``, when given, holds each span's relation / figure / grounds (None: parse it
+    here). Raises UnsupportedCommandError when there is no span, more distinct expressions
+    than symbols, or an expression that gives a relation but no place to find.
     """
-    ordered = sorted({(int(s), int(e)) for s, e in spans if 0 <= s < e <= len(command)})
+    given = list(parses) if parses is not None else [None] * len(spans)
+    parse_of: dict[tuple[int, int], ParsedExpression | None] = {}
+    for (s, e), parsed in zip(spans, given, strict=True):
+        if 0 <= s < e <= len(command):
+            parse_of.setdefault((int(s), int(e)), parsed)
     kept: list[tuple[int, int]] = []
-    for start, end in ordered:
+    for start, end in sorted(parse_of):
         if kept and start < kept[-1][1]:
             continue  # overlapping spans: keep the first
         kept.append((start, end))
@@ -75,14 +86,14 @@ def lift(command: str, spans: Sequence[tuple[int, int]]) -> LiftedCommand:
                 )
             symbol = LIFTED_SYMBOLS[len(symbols)]
             symbols[key] = symbol
-            parsed = parse_expression(expression)
-            no_figure = not parsed.figure or parsed.figure.lower() in ("the", "a", "an")
-            if parsed.relation and no_figure:
+            parsed = parse_of[(start, end)] or parse_expression(expression)
+            if parsed.relation and not all(parsed.grounds):
                 raise UnsupportedCommandError(
-                    f"{expression!r} says where ({parsed.relation} {' and '.join(parsed.grounds)})"
-                    " but not what to find there; name the landmark, e.g. 'the car "
-                    f"{parsed.relation} {' and '.join(parsed.grounds)}'"
+                    f"{expression!r} says {parsed.relation!r} but not of what; name the "
+                    f"reference landmark, e.g. 'the car {parsed.relation} the bank'"
                 )
+            if parsed.relation and parsed.figure.lower() in ("the", "a", "an"):
+                parsed = ParsedExpression(parsed.relation, "", parsed.grounds)
             predicates.append(
                 SpatialPredicate(
                     symbol=symbol,

@@ -11,6 +11,10 @@ is the whole expression.
 Phrasings outside the lexicon of the shape "<to|on|at|in> the <one or two lower-case words>
 [side] <of|from>" ("on the far flank of") are taken as a relation too and kept as written;
 SPG maps such a phrase to the most similar known relation by embedding similarity.
+
+This parser reads expressions that come without their parts (the remote backend's); the
+embedded backend's role tagger gives figure, relation and grounds itself. It leaves out ``at``:
+without the tagger's reading of capitals, "the Museum at the University" would split.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ _ARTICLES = frozenset({"the", "a", "an"})
 _PHRASE_TOKENS: tuple[tuple[tuple[str, ...], str], ...] = tuple(
     sorted(
         ((tuple(phrase.replace("-", " - ").split()), relation)
-         for phrase, relation in RELATION_PHRASES.items()),
+         for phrase, relation in RELATION_PHRASES.items() if relation != "at"),
         key=lambda item: -len(item[0]),
     )
 )

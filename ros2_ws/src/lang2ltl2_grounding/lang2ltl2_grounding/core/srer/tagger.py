@@ -1,8 +1,11 @@
-"""The trained RE span tagger: features, decoding, loading with a checksum, saving.
+"""The trained SRER role tagger: features, decoding, loading with a checksum, saving.
 
-Tags are BIO over the tokens of :func:`~lang2ltl2_grounding.core.srer.text.tokenize`: B
-starts a referring expression, I continues it, O is outside. Decoding is a Viterbi pass that
-forbids an I right after an O (or at the start), so every decoded span is well formed.
+Tags are :data:`~lang2ltl2_grounding.core.srer.roles.ROLE_TAGS` over the tokens of
+:func:`~lang2ltl2_grounding.core.srer.text.tokenize`: outside, or the figure / relation /
+ground / filler role of a token inside a referring expression, ``B-`` opening a new one.
+Decoding is a Viterbi pass over the allowed transitions
+(:func:`~lang2ltl2_grounding.core.srer.roles.decode_tags`), so every decoded expression is
+well formed.
 """
 
 from __future__ import annotations
@@ -16,13 +19,19 @@ from typing import Any
 import numpy as np
 
 from lang2ltl2_grounding.core.errors import ModelFileError
+from lang2ltl2_grounding.core.srer.roles import (
+    ROLE_TAGS,
+    RoleExpression,
+    decode_tags,
+    expressions_from_tags,
+)
 
 __all__ = ["DEFAULT_MODEL_PATH", "SpanTagger", "TAGS", "sha256_of", "token_shape"]
 
 #: The committed model (trained by ``python -m lang2ltl2_eval.srer.train``).
 DEFAULT_MODEL_PATH = Path(__file__).resolve().parents[2] / "models" / "srer" / "tagger.pt"
 
-TAGS: tuple[str, ...] = ("O", "B", "I")
+TAGS: tuple[str, ...] = ROLE_TAGS
 _PAD, _UNKNOWN = 0, 1
 _SHAPES = ("<pad>", "lower", "capitalized", "upper", "digit", "punctuation", "other")
 _MAX_NGRAMS = 24
@@ -61,7 +70,7 @@ def sha256_of(path: Path) -> str:
 
 
 class SpanTagger:
-    """A trained BIO tagger for referring-expression spans.
+    """A trained role tagger for referring expressions (module docstring).
 
     Args:
         network: a :class:`~lang2ltl2_grounding.core.srer.network.TaggerNetwork`.
@@ -82,7 +91,7 @@ class SpanTagger:
         """Return a new, untrained tagger over ``vocabulary`` (used by training)."""
         from lang2ltl2_grounding.core.srer.network import TaggerNetwork
 
-        config = {"ngram_buckets": 8192, **config}
+        config = {"ngram_buckets": 8192, "tag_count": len(TAGS), **config}
         config["vocabulary_size"] = len(vocabulary)
         config["shape_count"] = len(_SHAPES)
         return cls(TaggerNetwork(**config), vocabulary, config)
@@ -120,6 +129,8 @@ class SpanTagger:
         try:
             saved = torch.load(path, map_location="cpu", weights_only=True)
             config = dict(saved["config"])
+            if tuple(saved.get("tags", ())) != TAGS:
+                raise ValueError(f"its tags are {saved.get('tags')}, this code's {TAGS}")
             network = TaggerNetwork(**config)
             network.load_state_dict(saved["state_dict"])
         except (RuntimeError, KeyError, TypeError, ValueError, OSError) as error:
@@ -137,7 +148,8 @@ class SpanTagger:
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         state = {key: value.detach().clone() for key, value in self.network.state_dict().items()}
-        saved = {"config": self.config, "vocabulary": self.vocabulary, "state_dict": state}
+        saved = {"config": self.config, "vocabulary": self.vocabulary, "state_dict": state,
+                 "tags": list(TAGS)}
         torch.save(saved, path)
         checksum = sha256_of(path)
         path.with_name(path.name + ".sha256").write_text(f"{checksum}  {path.name}\n",
@@ -166,8 +178,8 @@ class SpanTagger:
                 torch.tensor(lengths, dtype=torch.int64))
 
     # -- prediction --------------------------------------------------------------------------
-    def predict_spans(self, sentences: Sequence[Sequence[str]]) -> list[list[tuple[int, int]]]:
-        """Return, for each tokenized sentence, its RE spans as (start, end) token ranges."""
+    def predict_tags(self, sentences: Sequence[Sequence[str]]) -> list[list[str]]:
+        """Return, for each tokenized sentence, the best allowed tag of each token."""
         import torch
 
         if not sentences:
@@ -175,36 +187,15 @@ class SpanTagger:
         self.network.eval()
         with torch.no_grad():
             scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
-        return [decode_spans(scores[row, : len(tokens)]) for row, tokens in enumerate(sentences)]
+        return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)])]
+                for row, tokens in enumerate(sentences)]
 
+    def predict_expressions(self, sentences: Sequence[Sequence[str]]
+                            ) -> list[list[RoleExpression]]:
+        """Return, for each tokenized sentence, its referring expressions with their roles."""
+        return [expressions_from_tags(tags) for tags in self.predict_tags(sentences)]
 
-def decode_spans(log_probabilities: np.ndarray) -> list[tuple[int, int]]:
-    """Return the spans of the best well-formed BIO sequence (no I after O or at the start)."""
-    length = log_probabilities.shape[0]
-    if length == 0:
-        return []
-    outside, begin, inside = 0, 1, 2
-    allowed = np.ones((3, 3), dtype=bool)
-    allowed[outside, inside] = False
-    best = log_probabilities[0].copy()
-    best[inside] = -np.inf
-    back = np.zeros((length, 3), dtype=np.int64)
-    for position in range(1, length):
-        candidates = np.where(allowed, best[:, None], -np.inf)
-        back[position] = np.argmax(candidates, axis=0)
-        best = candidates.max(axis=0) + log_probabilities[position]
-    tags = [int(np.argmax(best))]
-    for position in range(length - 1, 0, -1):
-        tags.append(int(back[position, tags[-1]]))
-    tags.reverse()
-    spans: list[tuple[int, int]] = []
-    start = -1
-    for position, tag in enumerate(tags):
-        if tag in (begin, outside) and start >= 0:
-            spans.append((start, position))
-            start = -1
-        if tag == begin:
-            start = position
-    if start >= 0:
-        spans.append((start, length))
-    return spans
+    def predict_spans(self, sentences: Sequence[Sequence[str]]) -> list[list[tuple[int, int]]]:
+        """Return, for each tokenized sentence, its RE spans as (start, end) token ranges."""
+        return [[expression.span for expression in found]
+                for found in self.predict_expressions(sentences)]

@@ -1,0 +1,208 @@
+"""Role tags of the SRER tagger, their decoding into expressions, and relation phrase reading.
+
+Each token of a command gets one tag: ``O`` (outside every referring expression) or a role
+inside one. A role tag starting with ``B-`` opens a new expression, ``I-`` continues it:
+
+- ``F`` figure: the thing to find ("the red car", "Cafe by the Sea");
+- ``R`` relation words ("to the left of", "north of", "up the road from", and the "the east of"
+  of a figure-less expression);
+- ``G`` ground: a reference landmark; two runs of ``G`` for "between";
+- ``X`` filler: words of the expression with no role: a relative clause or participle ("that is",
+  "standing"), a modifier of the relation ("slightly", "just"), the "and" between two grounds.
+
+An expression opens with its figure (``B-F``) or, without a figure, with its relation (``B-R``:
+"the east of the station"). The allowed transitions (:data:`ALLOWED`) keep every decoded
+sequence well formed: a relation is always followed by a ground before the expression ends.
+
+Relation phrases are read by :func:`canonical_relation`: the project's phrasings
+(``core/relations.py``), then the same without modifiers ("slightly west of" -> "west of") and
+without the article of a figure-less expression ("the east of" -> "east of").
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lang2ltl2_grounding.core.relations import RELATION_PHRASES
+
+__all__ = [
+    "ALLOWED",
+    "MODIFIER_WORDS",
+    "ROLE_TAGS",
+    "RoleExpression",
+    "canonical_relation",
+    "decode_tags",
+    "expressions_from_tags",
+    "strip_modifiers",
+]
+
+#: The tagger's tags; index order is the network's output order.
+ROLE_TAGS: tuple[str, ...] = ("O", "B-F", "I-F", "B-R", "I-R", "I-G", "I-X")
+_INDEX = {tag: index for index, tag in enumerate(ROLE_TAGS)}
+_STARTS = ("O", "B-F", "B-R")
+_NEXT: dict[str, tuple[str, ...]] = {
+    "O": _STARTS,
+    "B-F": ("I-F", "I-R", "I-X", *_STARTS),
+    "I-F": ("I-F", "I-R", "I-X", *_STARTS),
+    "B-R": ("I-R", "I-G", "I-X"),
+    "I-R": ("I-R", "I-G", "I-X"),
+    "I-G": ("I-G", "I-X", *_STARTS),
+    "I-X": ("I-X", "I-R", "I-G"),
+}
+#: ALLOWED[previous, next]: whether tag ``next`` may follow tag ``previous``.
+ALLOWED = np.zeros((len(ROLE_TAGS), len(ROLE_TAGS)), dtype=bool)
+for _previous, _following in _NEXT.items():
+    for _tag in _following:
+        ALLOWED[_INDEX[_previous], _INDEX[_tag]] = True
+_FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
+#: Tags that may end a sentence (not inside a relation or a filler still waiting for a ground).
+_LAST = np.array([tag in ("O", "B-F", "I-F", "I-G") for tag in ROLE_TAGS])
+
+#: Words that modify a relation without changing it ("slightly west of", "just behind").
+MODIFIER_WORDS = frozenset({
+    "slightly", "just", "directly", "immediately", "right", "somewhat", "roughly", "about",
+    "approximately", "almost", "exactly", "straight", "precisely", "a", "bit", "little", "tad",
+    "few", "steps", "meters", "metres", "yards", "feet", "very", "really", "quite", "pretty",
+    "much", "mostly", "due", "basically", "more", "or", "less", "fairly", "well", "far",
+    "further", "farther", "some", "way", "distance", "off", "over", "out", "up", "down",
+    "around", "kind", "sort", "of", "the", "to", "on", "in", "at", "is", "located",
+})
+_ARTICLES = ("the ", "a ", "an ")
+
+
+def decode_tags(log_probabilities: np.ndarray) -> list[int]:
+    """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi)."""
+    length = log_probabilities.shape[0]
+    if length == 0:
+        return []
+    best = np.where(_FIRST, log_probabilities[0], -np.inf)
+    back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
+    for position in range(1, length):
+        candidates = np.where(ALLOWED, best[:, None], -np.inf)
+        back[position] = np.argmax(candidates, axis=0)
+        best = candidates.max(axis=0) + log_probabilities[position]
+    best = np.where(_LAST, best, -np.inf)
+    tags = [int(np.argmax(best))]
+    for position in range(length - 1, 0, -1):
+        tags.append(int(back[position, tags[-1]]))
+    tags.reverse()
+    return tags
+
+
+@dataclass(frozen=True)
+class RoleExpression:
+    """One referring expression found by the tagger, as token ranges (end exclusive).
+
+    ``figure`` is None for a figure-less expression; ``relation`` None for one that names its
+    landmark directly; ``grounds`` holds each run of ground tokens.
+    """
+
+    span: tuple[int, int]
+    figure: tuple[int, int] | None
+    relation: tuple[int, ...]
+    grounds: tuple[tuple[int, int], ...]
+
+
+def expressions_from_tags(tags: Sequence[str]) -> list[RoleExpression]:
+    """Return the expressions of a tag sequence (tag names), in order."""
+    expressions: list[RoleExpression] = []
+    start = -1
+    for position, tag in enumerate([*tags, "O"]):
+        if (tag == "O" or tag.startswith("B-")) and start >= 0:
+            expressions.append(_expression(tags, start, position))
+            start = -1
+        if tag.startswith("B-"):
+            start = position
+    return expressions
+
+
+def _runs(tags: Sequence[str], start: int, end: int, role: str) -> list[tuple[int, int]]:
+    """Return the maximal runs of ``role`` tags inside [start, end)."""
+    runs: list[tuple[int, int]] = []
+    run_start = -1
+    for position in range(start, end + 1):
+        inside = position < end and tags[position][2:] == role
+        if inside and run_start < 0:
+            run_start = position
+        elif not inside and run_start >= 0:
+            runs.append((run_start, position))
+            run_start = -1
+    return runs
+
+
+def _expression(tags: Sequence[str], start: int, end: int) -> RoleExpression:
+    figures = _runs(tags, start, end, "F")
+    relation = tuple(p for p in range(start, end) if tags[p][2:] == "R")
+    grounds = tuple(_runs(tags, start, end, "G"))
+    figure = (figures[0][0], figures[-1][1]) if figures else None
+    if not relation or not grounds:
+        return RoleExpression((start, end), (start, end), (), ())
+    return RoleExpression((start, end), figure, relation, grounds)
+
+
+def _normalize(phrase: str) -> str:
+    return re.sub(r"\s+", " ", phrase.replace(" - ", "-").strip().lower())
+
+
+def strip_modifiers(phrase: str) -> list[str]:
+    """Return ``phrase`` and the shorter phrases left by dropping leading modifier words."""
+    words = _normalize(phrase).split()
+    found = [" ".join(words)]
+    while len(words) > 1 and words[0] in MODIFIER_WORDS:
+        words = words[1:]
+        found.append(" ".join(words))
+    return found
+
+
+def canonical_relation(phrase: str, extra: dict[str, str] | None = None) -> str | None:
+    """Return the canonical relation of a relation phrase, or None when it is not known.
+
+    Tries the phrase, then the phrase without leading modifiers ("slightly west of",
+    "a bit to the left of"), then a figure-less expression's words without the article
+    ("the east of" -> "east of", "the front of" -> "in front of"). ``extra`` maps more
+    phrasings to canonical names.
+    """
+    table = {**RELATION_PHRASES, **(extra or {})}
+    text = _normalize(phrase)
+    candidates = strip_modifiers(text)
+    for article in _ARTICLES:
+        if text.startswith(article):
+            candidates += strip_modifiers(text[len(article):])
+    for candidate in candidates:
+        for variant in (candidate, candidate.replace("-", " "), candidate.replace("-", "")):
+            relation = table.get(variant)
+            if relation is not None:
+                return relation
+            relation = table.get(_FIGURELESS.get(variant, ""))
+            if relation is not None:
+                return relation
+    return None
+
+
+# A figure-less expression's relation words without the article -> a known phrasing.
+_FIGURELESS: dict[str, str] = {
+    "front of": "in front of",
+    "front side of": "in front of",
+    "back of": "behind",
+    "back side of": "behind",
+    "rear of": "behind",
+    "rear side of": "behind",
+    "far side of": "opposite to",
+    "other side of": "opposite to",
+    "opposite side of": "opposite to",
+    "vicinity of": "near",
+    "area near": "near",
+    "space between": "between",
+    "middle between": "between",
+}
+for _direction in ("north", "south", "east", "west", "northeast", "northwest", "southeast",
+                   "southwest"):
+    _FIGURELESS[f"{_direction} end of"] = f"{_direction} of"
+    _FIGURELESS[f"{_direction}ern side of"] = f"{_direction} of"
+    _FIGURELESS[f"{_direction}ern end of"] = f"{_direction} of"
+    _FIGURELESS[f"{_direction}ern part of"] = f"{_direction} of"
+    _FIGURELESS[f"{_direction} part of"] = f"{_direction} of"
