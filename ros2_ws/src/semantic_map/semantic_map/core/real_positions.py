@@ -62,8 +62,7 @@ from semantic_map.core.render_images import (
     OBJECT_KINDS,
     DrawnFacts,
     facade_colour_for,
-    save_object_image,
-    save_storefront_image,
+    save_drawn_image,
 )
 from semantic_map.core.storage import save_map
 
@@ -494,12 +493,7 @@ def build_real_city(name: str, folder: str | os.PathLike[str],
         spec = item.spec
         drawn = plan.facts.get(landmark_id)
         if drawn is not None:
-            if drawn.image_kind == "object":
-                image = save_object_image(folder, landmark_id, drawn.object_kind, drawn.colour)
-            else:
-                image = save_storefront_image(folder, landmark_id, drawn.sign_text,
-                                              drawn.colour)
-            spec = replace(spec, images=(image,))
+            spec = replace(spec, images=(save_drawn_image(folder, landmark_id, drawn),))
         rendered.append((spec, item.x, item.y, item.annotations))
         if progress is not None:
             progress(index + 1, len(plan.placed))

@@ -32,6 +32,7 @@ __all__ = [
     "facade_colour_for",
     "render_object",
     "render_storefront",
+    "save_drawn_image",
     "save_object_image",
     "save_storefront_image",
     "write_object_image",
@@ -280,6 +281,13 @@ def save_object_image(map_folder: str | Path, landmark_id: str, kind: str, colou
     _write(render_object(kind, colour), Path(map_folder), relative)
     return ImageRef(relative, "object")
 
+
+
+def save_drawn_image(map_folder: str | Path, landmark_id: str, drawn: DrawnFacts) -> ImageRef:
+    """Render what a builder's record says was drawn (an object or a storefront)."""
+    if drawn.image_kind == "object":
+        return save_object_image(map_folder, landmark_id, drawn.object_kind, drawn.colour)
+    return save_storefront_image(map_folder, landmark_id, drawn.sign_text, drawn.colour)
 
 def write_storefront_image(map_folder: str | Path, landmark_id: str, name: str,
                            facade_colour: str | None = None) -> RenderedImage:
