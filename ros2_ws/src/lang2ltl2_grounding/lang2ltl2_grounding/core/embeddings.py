@@ -43,6 +43,7 @@ from lang2ltl2_grounding.core.errors import RemoteBackendError
 from lang2ltl2_grounding.core.model_files import (
     CACHE_DIR_ENV,
     DEFAULT_CACHE_DIR,
+    model_checksums,
     packaged_model_path,
     resolve_cache_dir,
 )
@@ -73,8 +74,6 @@ __all__ = [
 
 #: Bumped when the layout of a cache entry changes (old entries then simply miss).
 CACHE_FORMAT = 1
-# Files of a sentence-transformers folder that do not change the vectors.
-_IGNORED_MODEL_FILES = frozenset({"README.md", ".gitattributes", "data_config.json"})
 _LOGGER = logging.getLogger("lang2ltl2_grounding.embedding_cache")
 
 
@@ -140,7 +139,7 @@ class SentenceTransformerEmbedder:
                 # shared (compiled) encoder; vectors equal sentence-transformers' (a test)
                 "library": "lang2ltl2 minilm mean pooling, 256 pieces",
                 "model_path": str(Path(self.model_path).resolve()),
-                "files": _folder_checksums(Path(self.model_path)),
+                "files": model_checksums(self.model_path),
                 "normalization": "l2",
             }
             with self._lock:
@@ -265,19 +264,6 @@ def limit_cpu_threads(threads: int) -> None:
     except ImportError:
         return
     threadpool_limits(limits=threads, user_api="blas")
-
-
-def _folder_checksums(folder: Path) -> dict[str, str]:
-    """Return ``{relative path: sha256}`` of the files of a model folder that shape vectors."""
-    sums: dict[str, str] = {}
-    if not folder.is_dir():
-        return sums
-    for path in sorted(folder.rglob("*")):
-        if path.is_file() and path.name not in _IGNORED_MODEL_FILES:
-            with open(path, "rb") as handle:
-                sums[path.relative_to(folder).as_posix()] = hashlib.file_digest(
-                    handle, "sha256").hexdigest()
-    return sums
 
 
 def embedder_identity(embedder: TextEmbedder) -> dict[str, Any] | None:

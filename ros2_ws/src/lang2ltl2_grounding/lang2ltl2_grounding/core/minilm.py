@@ -12,7 +12,8 @@ and sentence-transformers another 1.5 s (scikit-learn). The first process that n
 builds it once with transformers (``torch.jit.trace`` of ``AutoModel``), checks the traced
 encoder against the eager one on two batches of different shapes, and stores it under the
 cache folder (``$LANG2LTL2_CACHE_DIR/../minilm``, by default ``~/.cache/lang2ltl2/minilm``),
-keyed by the SHA-256 of the model files, the torch and transformers versions and the dtype.
+keyed by the SHA-256 of the model files (``model_files.model_checksums``, shared with the
+embedding cache's key), the torch and transformers versions and the dtype.
 Every later process loads that file with torch alone (0.2 s) and never imports transformers.
 ``make setup`` builds it (``python -m lang2ltl2_grounding.core.minilm``). A file that does
 not load is rebuilt with a warning; where tracing fails, the eager transformers encoder is
@@ -42,6 +43,7 @@ from typing import Any
 import torch
 
 from lang2ltl2_grounding.core.errors import ModelFileError
+from lang2ltl2_grounding.core.model_files import model_checksums
 
 __all__ = [
     "MINILM_CACHE_DIR_ENV",
@@ -153,17 +155,6 @@ class MiniLM:
         return torch.nn.functional.normalize(pooled, dim=-1)
 
 
-def _model_digest(folder: Path) -> str:
-    digest = hashlib.sha256()
-    for name in ("config.json", "model.safetensors", "tokenizer.json"):
-        path = folder / name
-        digest.update(name.encode())
-        with path.open("rb") as handle:
-            for block in iter(lambda: handle.read(1 << 20), b""):
-                digest.update(block)
-    return digest.hexdigest()
-
-
 def _version(package: str) -> str:
     try:
         return metadata.version(package)
@@ -187,7 +178,8 @@ def compiled_path(model_path: str | Path, dtype: torch.dtype = torch.float32) ->
     if directory is None:
         return None
     key = hashlib.sha256("|".join((
-        str(_COMPILED_FORMAT), _model_digest(Path(model_path)), torch.__version__,
+        str(_COMPILED_FORMAT), repr(sorted(model_checksums(model_path).items())),
+        torch.__version__,
         _version("transformers"), str(dtype),
     )).encode()).hexdigest()[:24]
     return directory / f"minilm-{key}.pt"
