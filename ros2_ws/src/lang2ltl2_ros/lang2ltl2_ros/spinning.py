@@ -1,4 +1,7 @@
-"""Spin an executor in a background thread and stop it in the one safe order.
+"""Spin a node's executor: a node process's main loop, or a background thread in tests.
+
+:func:`spin_until_shutdown` is every node's ``main`` loop: spin until Ctrl-C or the context's
+shutdown, then shut the executor down, destroy the node and shut rclpy down.
 
 Tests and tools that drive nodes from the main thread spin an executor in a thread. Calling
 ``executor.shutdown()`` while that thread is still inside ``spin()`` destroys the executor's
@@ -22,7 +25,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["SpinThreadError", "spinning"]
+__all__ = ["SpinThreadError", "spin_until_shutdown", "spinning"]
 
 #: How long one ``spin_once`` waits for work: how soon the loop notices it should stop.
 SPIN_STEP_S = 0.05
@@ -87,3 +90,27 @@ def _wait_for_handed_out(executor: Any, deadline: float) -> None:
     for handler in list(getattr(executor, "_futures", ())):
         while not handler.done() and time.monotonic() < deadline:
             time.sleep(0.005)
+
+
+def spin_until_shutdown(node: Any, executor: Any | None = None) -> None:
+    """Spin ``node`` (on ``executor``, else rclpy's default) until Ctrl-C or shutdown; clean up.
+
+    On the way out: the executor is shut down (waiting for running callbacks), then the node is
+    destroyed and the context shut down; a second shutdown elsewhere is harmless.
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    try:
+        if executor is None:
+            rclpy.spin(node)
+        else:
+            executor.add_node(node)
+            executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()

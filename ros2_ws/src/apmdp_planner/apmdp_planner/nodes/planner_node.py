@@ -22,8 +22,9 @@ from lang2ltl2_msgs.msg import GroundedLTL, Plan, SemanticMap
 from lang2ltl2_msgs.srv import PlanTask
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS, POSE_QOS, STREAM_QOS
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 
 from apmdp_planner.conversions import graph_from_map_msg, plan_to_msg
@@ -158,16 +159,7 @@ def main(args: list[str] | None = None) -> None:
     """Run the planner node."""
     rclpy.init(args=args)
     node = PlannerNode()
-    executor = MultiThreadedExecutor(num_threads=EXECUTOR_THREADS)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node, MultiThreadedExecutor(num_threads=EXECUTOR_THREADS))
 
 
 if __name__ == "__main__":

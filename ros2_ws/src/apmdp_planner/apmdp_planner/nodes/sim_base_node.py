@@ -31,9 +31,10 @@ from lang2ltl2_msgs.msg import Plan, SemanticMap, TaskStatus
 from lang2ltl2_msgs.srv import SetEdgeBlocked
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS, POSE_QOS, STREAM_QOS
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.task import Future
 from std_srvs.srv import Trigger
@@ -270,16 +271,7 @@ def main(args: list[str] | None = None) -> None:
     """Run the simulated base."""
     rclpy.init(args=args)
     node = SimBaseNode()
-    executor = MultiThreadedExecutor(num_threads=EXECUTOR_THREADS)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node, MultiThreadedExecutor(num_threads=EXECUTOR_THREADS))
 
 
 if __name__ == "__main__":

@@ -43,13 +43,14 @@ from lang2ltl2_msgs.srv import (
 )
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS, POSE_QOS, STREAM_QOS
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.callback_groups import (
     CallbackGroup,
     MutuallyExclusiveCallbackGroup,
     ReentrantCallbackGroup,
 )
 from rclpy.client import Client
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -365,15 +366,7 @@ def main(args: list[str] | None = None) -> None:
     """Run the grounding node under a MultiThreadedExecutor."""
     rclpy.init(args=args)
     node = GroundingNode()
-    executor = MultiThreadedExecutor(num_threads=node.config.executor_threads)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node, MultiThreadedExecutor(num_threads=node.config.executor_threads))
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from typing import Any
 import rclpy
 from lang2ltl2_msgs.srv import TranslateLifted
 from lang2ltl2_ros.parameters import declare_config, describe
-from rclpy.executors import ExternalShutdownException
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.node import Node
 
 from lang2ltl2_grounding.core.embeddings import limit_cpu_threads
@@ -110,14 +110,7 @@ class LtNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the lt node until Ctrl-C or shutdown."""
     rclpy.init(args=args)
-    node = LtNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(LtNode())
 
 
 if __name__ == "__main__":

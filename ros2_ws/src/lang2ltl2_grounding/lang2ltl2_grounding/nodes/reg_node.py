@@ -22,7 +22,7 @@ from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import GroundReferringExpressions
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS
-from rclpy.executors import ExternalShutdownException
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.node import Node
 from semantic_map.conversions import map_from_msg
 
@@ -116,14 +116,7 @@ class RegNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the reg node until Ctrl-C or shutdown."""
     rclpy.init(args=args)
-    node = RegNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(RegNode())
 
 
 if __name__ == "__main__":

@@ -28,7 +28,7 @@ from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import GroundSpatialPredicate
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS
-from rclpy.executors import ExternalShutdownException
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.node import Node
 from semantic_map.conversions import map_from_msg
 
@@ -146,14 +146,7 @@ class SpgNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the spg node until Ctrl-C or shutdown."""
     rclpy.init(args=args)
-    node = SpgNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(SpgNode())
 
 
 if __name__ == "__main__":

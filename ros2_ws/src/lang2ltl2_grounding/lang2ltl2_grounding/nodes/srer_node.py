@@ -15,7 +15,7 @@ from typing import Any
 import rclpy
 from lang2ltl2_msgs.srv import RecognizeSpatialReferences
 from lang2ltl2_ros.parameters import declare_config, describe
-from rclpy.executors import ExternalShutdownException
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.node import Node
 
 from lang2ltl2_grounding.conversions import predicates_to_msg
@@ -81,14 +81,7 @@ class SrerNode(Node):
 def main(args: list[str] | None = None) -> None:
     """Run the srer node until Ctrl-C or shutdown."""
     rclpy.init(args=args)
-    node = SrerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(SrerNode())
 
 
 if __name__ == "__main__":

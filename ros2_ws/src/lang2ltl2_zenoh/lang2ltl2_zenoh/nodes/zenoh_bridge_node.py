@@ -27,8 +27,9 @@ from lang2ltl2_msgs.msg import GroundedLTL
 from lang2ltl2_msgs.srv import GroundCommand
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import STREAM_QOS
+from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
@@ -308,15 +309,7 @@ def main(args: list[str] | None = None) -> None:
         rclpy.logging.get_logger("zenoh_bridge").error(f"cannot start: {error}")
         rclpy.try_shutdown()
         raise SystemExit(2) from None
-    executor = MultiThreadedExecutor(num_threads=node.config.executor_threads)
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    spin_until_shutdown(node, MultiThreadedExecutor(num_threads=node.config.executor_threads))
 
 
 if __name__ == "__main__":
