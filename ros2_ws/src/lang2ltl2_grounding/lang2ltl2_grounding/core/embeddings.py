@@ -120,6 +120,7 @@ class SentenceTransformerEmbedder:
         self.batch_size = batch_size
         self.threads = threads
         self._cache: dict[str, np.ndarray] = {}
+        self._minilm: MiniLM | None = None
 
     _identities: dict[str, dict[str, Any]] = {}
 
@@ -147,12 +148,18 @@ class SentenceTransformerEmbedder:
         return cached
 
     def _model(self) -> MiniLM:
-        """Return the process-wide MiniLM (shared with the lifted translator's word vectors)."""
-        from lang2ltl2_grounding.core.minilm import load_minilm
+        """Return the process-wide MiniLM (shared with the lifted translator's word vectors).
 
-        if self.threads > 0:
-            limit_cpu_threads(self.threads)
-        return load_minilm(self.model_path)
+        The CPU threads are capped once, when this embedder first needs the model (as before
+        the model was shared), not on every call: threadpoolctl inspects the loaded libraries.
+        """
+        if self._minilm is None:
+            from lang2ltl2_grounding.core.minilm import load_minilm
+
+            if self.threads > 0:
+                limit_cpu_threads(self.threads)
+            self._minilm = load_minilm(self.model_path)
+        return self._minilm
 
     def embed(self, texts: Sequence[str]) -> np.ndarray:
         """Return the unit-norm embeddings of ``texts`` (cached per text)."""
