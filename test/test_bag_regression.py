@@ -5,12 +5,18 @@ The bag in bags/grounding_regression was recorded by the project's own `ros2 bag
 into the live graph, and the decoded /grounded_ltl and /plan outputs must match the recorded
 ones: same success and error, equivalent lifted and grounded formulas (Spot), the same
 landmark per symbol, the same feasibility and the same landmarks visited in the same order.
+
+Where the live graph planned from another start than the recording did (a lasso keeps the base
+walking its cycle, so where the next command finds the robot depends on timing), the recorded
+formula is planned again from the recorded start through /plan_task, and that plan is compared.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+
+import time
 
 import pytest
 from bag_decode import read_bag
@@ -62,9 +68,28 @@ def test_replay_reproduces_recorded_outputs(
             (g.symbol, g.landmark_id) for g in old.groundings], old.command
     for old in recorded["/plan"]:
         new = live.wait_for("/plan", lambda m, c=old.command: m.command == c, 120)
+        if old.feasible and list(new.waypoints[:1]) != list(old.waypoints[:1]):
+            new = plan_from(live, old.ltl, old.waypoints[0])
         assert new.feasible == old.feasible, (old.command, new.reason)
         assert landmark_visits(new) == landmark_visits(old), old.command
         assert new.is_lasso == old.is_lasso, old.command
+
+
+def plan_from(live: TopicRecorder, ltl: str, start_waypoint: str, timeout_s: float = 60.0):
+    """The live planner's plan for ``ltl`` from ``start_waypoint`` (a /plan_task call)."""
+    from lang2ltl2_msgs.srv import PlanTask
+
+    client = live.node.create_client(PlanTask, "/plan_task")
+    try:
+        assert client.wait_for_service(timeout_sec=timeout_s), "no /plan_task service"
+        future = client.call_async(PlanTask.Request(ltl=ltl, start_waypoint=start_waypoint))
+        deadline = time.monotonic() + timeout_s
+        while not future.done():
+            assert time.monotonic() < deadline, f"/plan_task gave no answer in {timeout_s} s"
+            time.sleep(0.05)
+        return future.result().plan
+    finally:
+        live.node.destroy_client(client)
 
 
 def landmark_visits(plan) -> list[list[str]]:
