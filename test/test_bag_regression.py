@@ -13,10 +13,9 @@ formula is planned again from the recorded start through /plan_task, and that pl
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from pathlib import Path
-
-import time
 
 import pytest
 from bag_decode import read_bag
