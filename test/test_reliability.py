@@ -4,9 +4,9 @@
   call answered, the latency percentiles printed.
 - Faults: each node of the graph is SIGKILLed in turn while commands stream on /nl_command;
   the launcher restarts it and the graph is READY again within RECOVERY_TARGET_S, and every
-  command the grounding node took is answered on /grounded_ltl (a result or a failure). The
-  only commands allowed to go unanswered are those in flight inside the grounding node when
-  that very process is killed.
+  command the grounding node took is answered on /grounded_ltl (a result or a failure) within
+  ANSWER_BOUND_S of that. The only commands allowed to go unanswered are those in flight inside
+  the grounding node when that very process is killed.
 
 These run after the other integration tests (file order): they restart nodes of the shared
 graph, which is READY again when they finish.
@@ -33,8 +33,11 @@ sys.path.insert(0, str(ROOT / "bench"))
 GRAPH_FILE = ROOT / "ros2_ws" / "src" / "lang2ltl2_grounding" / "config" / "graph.yaml"
 #: The issue's target: the graph is READY again within 15 s of a node's death.
 RECOVERY_TARGET_S = 15.0
-#: How long a command may take to be answered while the graph recovers.
+#: How long the graph may take to be READY again after a kill before the test fails.
 ANSWER_TIMEOUT_S = 60.0
+#: Every command is answered within this of the graph being READY again (or of being sent,
+#: if later): well under the grounding node's service_timeout_s (30 s).
+ANSWER_BOUND_S = 15.0
 COMMAND_PERIOD_S = 0.25
 LEASE_S = 4.0
 SOAK_CLIENTS, SOAK_CALLS = 8, 25
@@ -124,21 +127,35 @@ def test_every_node_killed_under_load_recovers_with_no_lost_command(
         finally:
             stream.stop()
         # Every command taken is answered (a plan-ready result, a refusal, a failure naming
-        # the dead node, or superseded by a newer one); none hangs.
+        # the dead node, or superseded by a newer one) within ANSWER_BOUND_S of the graph
+        # being READY again; none hangs. A request lost with a killed module node is sent
+        # again to its respawned server (ModuleService), not left to service_timeout_s (30 s).
+        # Commands inside a killed grounding process die with it, and so do those sent to it
+        # before discovery drops it (lease: 4 s, config/fastdds_loopback.xml): those may go
+        # unanswered, and are only looked for once the others are in.
+        recovered_at = killed_at + recoveries[name]
+        may_be_lost = [(sent_at, text) for sent_at, text in stream.sent
+                       if name == "grounding" and -1.0 < sent_at - killed_at < LEASE_S + 1.0]
         lost = []
         for sent_at, text in stream.sent:
+            if (sent_at, text) in may_be_lost:
+                continue
+            bound = max(recovered_at, sent_at) + ANSWER_BOUND_S
             try:
                 answers.wait_for("/grounded_ltl", lambda m, t=text: m.command == t,
-                                 max(1.0, sent_at + ANSWER_TIMEOUT_S - time.monotonic()))
+                                 max(0.5, bound - time.monotonic()))
             except TimeoutError:
                 lost.append((round(sent_at - killed_at, 2), text))
+        assert not lost, (name, lost, graph.logs())
+        died_with_it = 0
+        for _, text in may_be_lost:
+            try:
+                answers.wait_for("/grounded_ltl", lambda m, t=text: m.command == t, 0.5)
+            except TimeoutError:
+                died_with_it += 1
         if name == "grounding":
-            # Commands inside the killed process die with it, and so do those sent to it
-            # before discovery drops it (lease: 4 s, config/fastdds_loopback.xml).
-            late = [item for item in lost if not -1.0 < item[0] < LEASE_S + 1.0]
-            assert not late, late
-        else:
-            assert not lost, (name, lost, graph.logs())
+            print(f"\n{died_with_it} of {len(may_be_lost)} commands sent within the "
+                  "grounding process's last lease died with it")
     print("\nREADY again after SIGKILL (s): "
           + ", ".join(f"{name} {seconds:.1f}" for name, seconds in recoveries.items()))
     slow = {name: round(s, 1) for name, s in recoveries.items() if s > RECOVERY_TARGET_S}

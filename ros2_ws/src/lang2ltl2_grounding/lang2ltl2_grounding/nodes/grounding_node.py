@@ -19,7 +19,9 @@ grounding as a task, so commands are numbered in the order they were taken). Eac
 on ``grounded_ltl`` with its ``sequence``; a result whose command was overtaken by a newer one
 before it was answered is published with ``superseded`` true and success false, and the
 planner and the base never execute it. Every command ends in a published result or failure:
-a module node that dies while answering fails the step within ``server_check_period_s``.
+a module node that dies while answering fails the step within ``server_check_period_s``, and
+one respawned before discovery dropped the dead process gets the request again
+(``ModuleService``).
 """
 
 from __future__ import annotations
@@ -126,7 +128,18 @@ class ModuleService:
     is pending (checked every ``check_period_s``), when it does not answer within
     ``timeout_s`` (a timer cancels the future), or when it answers ``success: false`` (its
     error passed through).
+
+    A server that dies and is respawned before discovery drops it leaves the service "ready"
+    all along, while the request sent to the dead one is never answered; and a request sent
+    just as a new server is discovered can miss it too. So each call also notes which server
+    endpoints it was sent to (the GIDs of the request topic's readers, where the middleware
+    names that topic ``rq/<service>Request`` as Fast DDS does); when that set changes while the
+    call waits, the request is sent again, at most ``RESENDS`` times: every module service is a
+    pure function of its request and the latched map, so a duplicate answer is harmless.
     """
+
+    #: Sends of one request after its servers changed, before the step fails.
+    RESENDS = 2
 
     def __init__(
         self,
@@ -143,6 +156,16 @@ class ModuleService:
         self._timeout_s = timeout_s
         self._callback_group = callback_group
         self._check_period_s = min(check_period_s, timeout_s)
+        self._request_topic = f"rq{node.resolve_service_name(client.srv_name)}Request"
+
+    def _servers(self) -> frozenset[tuple[int, ...]]:
+        """Return the GIDs of the servers reading this service's requests (empty: unknown)."""
+        try:
+            infos = self._node.get_subscriptions_info_by_topic(
+                self._request_topic, no_mangle=True)
+        except (RuntimeError, ValueError):  # a middleware without this naming
+            return frozenset()
+        return frozenset(tuple(info.endpoint_gid) for info in infos)
 
     async def call(self, request: Any) -> Any:
         """Return the module node's successful response to ``request``."""
@@ -152,28 +175,39 @@ class ModuleService:
             raise StepError(
                 f"the {self._step} node is not running (service {served} has no server); "
                 "start the whole graph with 'make up'")
-        future = client.call_async(request)
         deadline = time.monotonic() + self._timeout_s
-        why: list[str] = []
+        for resends_left in range(self.RESENDS, -1, -1):
+            servers = self._servers()
+            future = client.call_async(request)
+            why: list[str] = []
 
-        def check() -> None:
-            if future.done():
-                return
-            if not client.service_is_ready():
-                why.append("gone")
-                future.cancel()
-            elif time.monotonic() >= deadline:
-                why.append("timeout")
-                future.cancel()
+            def check(future: Any = future, servers: frozenset = servers,
+                      why: list[str] = why) -> None:
+                if future.done():
+                    return
+                if not client.service_is_ready():
+                    why.append("gone")
+                    future.cancel()
+                elif time.monotonic() >= deadline:
+                    why.append("timeout")
+                    future.cancel()
+                elif servers and self._servers() not in (servers, frozenset()):
+                    why.append("replaced")
+                    future.cancel()
 
-        timer = self._node.create_timer(
-            self._check_period_s, check, callback_group=self._callback_group)
-        try:
-            response = await future
-        finally:
-            timer.cancel()
-            self._node.destroy_timer(timer)
-        if why and why[0] == "gone":
+            timer = self._node.create_timer(
+                self._check_period_s, check, callback_group=self._callback_group)
+            try:
+                response = await future
+            finally:
+                timer.cancel()
+                self._node.destroy_timer(timer)
+            if not (why and why[0] == "replaced" and resends_left):
+                break
+            self._node.get_logger().warning(
+                f"the {self._step} node's server changed while answering (restarted?); "
+                "sending the request again")
+        if why and why[0] in ("gone", "replaced"):
             raise StepError(
                 f"the {self._step} node stopped while answering (its service "
                 f"{self._node.resolve_service_name(client.srv_name)} lost its server); "
