@@ -23,7 +23,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from lang2ltl2_grounding.cli import positive_int
+from lang2ltl2_grounding.cli import non_negative_int, positive_int
 
 from lang2ltl2_eval.spatial.maps import CITIES, DEFAULT_MAP_CACHE
 
@@ -68,6 +68,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help=f"comma-separated maps (default: all seven, {','.join(CITIES)})")
     parser.add_argument("--seeds", type=positive_int, default=5, metavar="N",
                         help="seeds 0..N-1 of the case generator (default 5)")
+    parser.add_argument("--first-seed", type=non_negative_int, default=0, metavar="S",
+                        help="start the seeds at S (S..S+N-1; default 0): a development run "
+                             "on other seeds than Table 1's 0-4 leaves the table's cases unread")
     parser.add_argument("--limit", type=positive_int, default=None, metavar="N",
                         help="cases per map and seed (default: all the generator makes)")
     parser.add_argument("--json", type=Path, default=None, metavar="FILE",
@@ -103,6 +106,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--no-spatial-search", action="store_true",
                         help="SPG on REG's text top-k only (the system before issue 23's "
                              "spatial search), to compare")
+    parser.add_argument("--no-gazetteer", action="store_true",
+                        help="SRER without the map's landmark names (the tagger alone, as "
+                             "before the gazetteer), to compare")
     parser.set_defaults(func=_run)
 
 
@@ -113,10 +119,16 @@ def _command_line(args: argparse.Namespace) -> str:
         words += ["--cities", ",".join(args.cities)]
     if args.seeds != 5:
         words += ["--seeds", str(args.seeds)]
+    if args.first_seed:
+        words += ["--first-seed", str(args.first_seed)]
     if args.limit is not None:
         words += ["--limit", str(args.limit)]
     if args.handwritten:
         words.append("--handwritten")
+    if args.no_spatial_search:
+        words.append("--no-spatial-search")
+    if args.no_gazetteer:
+        words.append("--no-gazetteer")
     if args.ablation is not None:
         words.append("--ablation" if args.ablation else "--no-ablation")
     if args.backend != "embedded":
@@ -144,11 +156,13 @@ def _run(args: argparse.Namespace) -> int:
         print("lang2ltl2 eval: --backend remote needs --base-url and --model", file=sys.stderr)
         return 2
     settings = EvalSettings(
-        cities=tuple(args.cities), seeds=args.seeds, limit=args.limit, backend=args.backend,
+        cities=tuple(args.cities), seeds=args.seeds, first_seed=args.first_seed,
+        limit=args.limit, backend=args.backend,
         base_url=args.base_url, model=args.model, embedding_model=args.embedding_model,
         api_key_env=args.api_key_env, timeout_s=args.timeout_s, handwritten=args.handwritten,
         ablation=args.ablation if args.ablation is not None else args.limit is None,
-        map_cache=args.map_cache, spatial_search=not args.no_spatial_search)
+        map_cache=args.map_cache, spatial_search=not args.no_spatial_search,
+        gazetteer=not args.no_gazetteer)
 
     def log(message: str) -> None:
         print(f"lang2ltl2 eval: {message}", file=sys.stderr)

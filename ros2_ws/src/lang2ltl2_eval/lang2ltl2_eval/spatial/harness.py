@@ -43,6 +43,9 @@ class EvalSettings:
 
     cities: tuple[str, ...] = CITIES
     seeds: int = 5
+    #: The first seed: seeds first_seed .. first_seed + seeds - 1. Table 1 uses 0-4; a
+    #: development run looks at other seeds (e.g. 100) so the table's cases stay unread.
+    first_seed: int = 0
     limit: int | None = None
     backend: str = "embedded"
     base_url: str = ""
@@ -56,6 +59,8 @@ class EvalSettings:
     top_k: int = 10
     #: SPG also searches the landmarks near the grounds (``build_pipeline(spatial_search=)``).
     spatial_search: bool = True
+    #: The SRER tagger keeps the map's landmark names whole (``core/srer/gazetteer.py``).
+    gazetteer: bool = True
 
     def as_dict(self) -> dict[str, Any]:
         """Return the settings as JSON-ready data (the key's variable name, never its value)."""
@@ -63,8 +68,12 @@ class EvalSettings:
 
         data = asdict(self)
         data["cities"] = list(self.cities)
-        data["seed_values"] = list(range(self.seeds))
+        data["seed_values"] = list(self.seed_values())
         return data
+
+    def seed_values(self) -> range:
+        """Return the generator seeds of the run."""
+        return range(self.first_seed, self.first_seed + self.seeds)
 
 
 @dataclass
@@ -176,7 +185,8 @@ def run_evaluation(
     timings: dict[str, float] = {}
     loader = load_map or (lambda city, cache: load_or_build_map(city, cache, log=say))
     factory = factory or StepFactory(backend_choice(settings), top_k=settings.top_k,
-                                     spatial_search=settings.spatial_search)
+                                     spatial_search=settings.spatial_search,
+                                     gazetteer=settings.gazetteer)
     variants = tuple(ABLATION_VARIANTS) if settings.ablation else ()
     outcomes: list[CaseOutcome] = []
     scored: list[EvalCase] = []
@@ -197,7 +207,7 @@ def run_evaluation(
         for city in settings.cities:
             steps = steps_for(city)
             scorer = CaseScorer(steps, settings.top_k, variants, timings)
-            for seed in range(settings.seeds):
+            for seed in settings.seed_values():
                 bar.set_postfix_str(f"{city} seed {seed}: generating")
                 mark = time.perf_counter()
                 cases = generate(steps.semantic_map, city, seed, settings.limit)

@@ -194,15 +194,17 @@ def table1_markdown(summary: Mapping[str, Any], command: str, date: str, commit:
         paper.append(f"{value[0]:.2f} ± {value[1]:.2f}" if value else "n/a (not in our source)")
     lines.append("| " + " | ".join([*paper, ""]) + " |")
     settings = summary["settings"]
+    seeds = settings.get("seed_values") or list(range(settings["seeds"]))
     notes = [
         "",
         f"Printed by `{command}` on {date} at commit `{commit}`; wall time "
         f"{summary['wall_time_s']:.0f} s.",
-        f"Settings: maps {', '.join(settings['cities'])}; seeds 0-{settings['seeds'] - 1}; "
+        f"Settings: maps {', '.join(settings['cities'])}; seeds {seeds[0]}-{seeds[-1]}; "
         f"cases per map and seed: {settings['limit'] or 'all'}; backend {settings['backend']}"
         f"{' (' + settings['model'] + ')' if settings['backend'] == 'remote' else ''}; "
         f"top-k {settings['top_k']}; SPG spatial search "
-        f"{'on' if settings.get('spatial_search', True) else 'off'}; "
+        f"{'on' if settings.get('spatial_search', True) else 'off'}; SRER gazetteer "
+        f"{'on' if settings.get('gazetteer', True) else 'off'}; "
         f"ablation {'on' if settings['ablation'] else 'off'}.",
         "Cells: accuracy in percent, mean ± population standard deviation over seeds. "
         "\"mean over maps\": mean ± std of the maps' means (the paper's row is of this kind); "

@@ -40,15 +40,29 @@ ABLATION_VARIANTS: dict[str, tuple[str, str]] = {
 
 
 class MemoRecognizer:
-    """A recognizer that answers each command once (its answer or its refusal is kept)."""
+    """A recognizer that answers each command once (its answer or its refusal is kept).
 
-    def __init__(self, recognizer: Any) -> None:
+    One per map, all sharing one loaded recognizer: ``names`` are the map's landmark names,
+    handed to the shared recognizer (``use_landmark_names``) whenever another map's were in
+    use, so each map's commands are tagged with its own gazetteer.
+    """
+
+    def __init__(self, recognizer: Any, names: tuple[str, ...] = (),
+                 names_in_use: list[tuple[str, ...] | None] | None = None) -> None:
         self.recognizer = recognizer
+        self.names = names
+        #: The names the shared recognizer holds now (a cell shared by a factory's memos).
+        self._names_in_use: list[tuple[str, ...] | None] = (
+            names_in_use if names_in_use is not None else [None])
         self._answers: dict[str, LiftedCommand | GroundingError] = {}
 
     def answer(self, command: str) -> LiftedCommand | GroundingError:
         """Return the lifted command, or the GroundingError the recognizer raised."""
         if command not in self._answers:
+            if self._names_in_use[0] is not self.names and hasattr(
+                    self.recognizer, "use_landmark_names"):
+                self.recognizer.use_landmark_names(self.names)
+                self._names_in_use[0] = self.names
             try:
                 self._answers[command] = self.recognizer.recognize(command)
             except GroundingError as error:
@@ -174,14 +188,16 @@ class StepFactory:
 
     def __init__(self, backends: Any = None, top_k: int = 10, max_distance_m: float = 50.0,
                  build: Callable[..., GroundingPipeline] | None = None,
-                 spatial_search: bool = True) -> None:
+                 spatial_search: bool = True, gazetteer: bool = True) -> None:
         self.backends = backends
         self.spatial_search = spatial_search
+        self.gazetteer = gazetteer
         self.top_k = top_k
         self.max_distance_m = max_distance_m
         self._build = build
-        self.recognizer: MemoRecognizer | None = None
+        self.recognizer: Any = None
         self.translator: MemoTranslator | None = None
+        self._names_in_use: list[tuple[str, ...] | None] = [None]
 
     def steps(self, city: str, semantic_map: SemanticMap) -> MapSteps:
         """Return the steps over one map, sharing the first map's recognizer and translator."""
@@ -192,7 +208,10 @@ class StepFactory:
         pipeline = build(semantic_map, self.backends, top_k=self.top_k,
                          max_distance_m=self.max_distance_m, **options)
         if self.recognizer is None or self.translator is None:
-            self.recognizer = MemoRecognizer(pipeline.recognizer)
+            self.recognizer = pipeline.recognizer
             self.translator = MemoTranslator(pipeline.translator)
-        pipeline = replace(pipeline, recognizer=self.recognizer, translator=self.translator)
-        return MapSteps(city, semantic_map, pipeline, self.recognizer, self.translator)
+        names = tuple(landmark.name for landmark in semantic_map.landmarks.values()
+                      if landmark.name and self.gazetteer)
+        recognizer = MemoRecognizer(self.recognizer, names, self._names_in_use)
+        pipeline = replace(pipeline, recognizer=recognizer, translator=self.translator)
+        return MapSteps(city, semantic_map, pipeline, recognizer, self.translator)

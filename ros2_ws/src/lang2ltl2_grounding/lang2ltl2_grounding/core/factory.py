@@ -49,10 +49,12 @@ def build_pipeline(
     choice = backends or BackendChoice()
     embedder = make_embedder(choice.embeddings, **choice.options.get("embeddings", {}))
     landmarks = list(semantic_map.landmarks.values())
+    recognizer = make_recognizer(choice.srer, **choice.options.get("srer", {}))
+    recognizer.use_landmark_names([landmark.name for landmark in landmarks if landmark.name])
     ranker = LandmarkRanker(landmarks, embedder, map_name=semantic_map.name,
                             cache=open_embedding_cache(cache_dir))
     return GroundingPipeline(
-        recognizer=make_recognizer(choice.srer, **choice.options.get("srer", {})),
+        recognizer=recognizer,
         translator=make_translator(choice.lt, **choice.options.get("lt", {})),
         ranker=ranker,
         grounder=SpatialPredicateGrounder(

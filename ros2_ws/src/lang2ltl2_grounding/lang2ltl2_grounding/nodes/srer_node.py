@@ -4,6 +4,10 @@ Parameters (``SrerConfig``; the package README's table): ``backend`` ("embedded"
 span tagger; "remote": an OpenAI-compatible chat model), ``model_dir`` and the shared remote
 backend parameters. A bad command is answered with ``success: false`` and a sentence saying
 what to change.
+
+Subscribes the latched ``semantic_map``: its landmark names are the embedded tagger's
+gazetteer (``core/srer/gazetteer.py``: a name of the map is never cut in two). Before a map
+arrives, commands are tagged without one.
 """
 
 from __future__ import annotations
@@ -13,15 +17,17 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from lang2ltl2_msgs.msg import SemanticMap as SemanticMapMsg
 from lang2ltl2_msgs.srv import RecognizeSpatialReferences
 from lang2ltl2_ros.parameters import declare_config, describe
+from lang2ltl2_ros.qos import MAP_QOS
 from lang2ltl2_ros.spinning import spin_until_shutdown
 from rclpy.node import Node
 
 from lang2ltl2_grounding.conversions import predicates_to_msg
 from lang2ltl2_grounding.core.errors import GroundingError
 from lang2ltl2_grounding.core.srer import make_recognizer
-from lang2ltl2_grounding.names import SRER_SERVE
+from lang2ltl2_grounding.names import MAP_TOPIC, SRER_SERVE
 from lang2ltl2_grounding.parameters import BackendParameters
 
 __all__ = ["TAGGER_FILE", "SrerConfig", "SrerNode", "main"]
@@ -51,9 +57,15 @@ class SrerNode(Node):
         if self.config.model_dir:
             options["model_path"] = str(Path(self.config.model_dir) / TAGGER_FILE)
         self.recognizer = make_recognizer(self.config.backend, **options)
+        self.create_subscription(SemanticMapMsg, MAP_TOPIC, self._on_map, MAP_QOS)
         self.create_service(RecognizeSpatialReferences, SRER_SERVE, self._on_recognize)
         served = self.resolve_service_name(SRER_SERVE)
         self.get_logger().info(f"srer ready ({self.config.backend}): {served}")
+
+    def _on_map(self, message: SemanticMapMsg) -> None:
+        names = [landmark.name for landmark in message.landmarks if landmark.name.strip()]
+        self.recognizer.use_landmark_names(names)
+        self.get_logger().info(f"map {message.name!r}: {len(names)} landmark names for SRER")
 
     def _on_recognize(
         self,

@@ -7,6 +7,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
+from lang2ltl2_grounding.core.srer.gazetteer import CONTINUE, NameGazetteer
 from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
 from lang2ltl2_grounding.core.srer.parser import ParsedExpression
@@ -59,17 +62,29 @@ class EmbeddedSpatialReferenceRecognizer:
         self.tagger = tagger
         self.relations = RelationMatcher(embedder)
         self._lock = threading.Lock()
+        self._gazetteer: NameGazetteer | None = None
+
+    def use_landmark_names(self, names: Sequence[str]) -> None:
+        """Keep these names (the map's landmarks) whole when tagging (``core/srer/gazetteer``).
+
+        Called again when the map changes; an empty list turns the gazetteer off.
+        """
+        gazetteer = NameGazetteer(names)
+        self._gazetteer = gazetteer if gazetteer.size else None
 
     def _tag_many(self, commands: Sequence[str], batch_size: int = 128
-                  ) -> list[tuple[list[Token], list[RoleExpression]]]:
+                  ) -> list[tuple[list[Token], list[RoleExpression], np.ndarray | None]]:
         tokenized = [tokenize(command) for command in commands]
-        results: list[tuple[list[Token], list[RoleExpression]]] = []
+        gazetteer = self._gazetteer
+        results: list[tuple[list[Token], list[RoleExpression], np.ndarray | None]] = []
         for offset in range(0, len(tokenized), batch_size):
-            batch = tokenized[offset: offset + batch_size]
+            batch = [[t.text for t in tokens] for tokens in tokenized[offset: offset + batch_size]]
+            links: list[np.ndarray | None] = [
+                None if gazetteer is None else gazetteer.links(words) for words in batch]
             with self._lock:
-                found = self.tagger.predict_expressions([[t.text for t in tokens]
-                                                         for tokens in batch])
-            results.extend(zip(batch, found, strict=True))
+                found = self.tagger.predict_expressions(batch, links)
+            results.extend(zip(tokenized[offset: offset + batch_size], found, links,
+                               strict=True))
         return results
 
     def find_expressions(self, command: str) -> list[tuple[int, int]]:
@@ -81,7 +96,7 @@ class EmbeddedSpatialReferenceRecognizer:
     ) -> list[list[tuple[int, int]]]:
         """Return :meth:`find_expressions` of each command, tagging them in batches."""
         return [[(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
-                for tokens, found in self._tag_many(commands, batch_size)]
+                for tokens, found, _ in self._tag_many(commands, batch_size)]
 
     def recognize(self, command: str) -> LiftedCommand:
         """Return the lifted command and one spatial predicate per symbol.
@@ -96,14 +111,14 @@ class EmbeddedSpatialReferenceRecognizer:
         """Return :meth:`recognize` of each command, tagging them in batches (errors raise)."""
         texts = [validate_command(command) for command in commands]
         lifted = []
-        for text, (tokens, found) in zip(texts, self._tag_many(texts), strict=True):
+        for text, (tokens, found, links) in zip(texts, self._tag_many(texts), strict=True):
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
-            parses = [self._parse(text, tokens, expression) for expression in found]
+            parses = [self._parse(text, tokens, expression, links) for expression in found]
             lifted.append(lift(text, spans, parses))
         return lifted
 
-    def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression
-               ) -> ParsedExpression:
+    def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression,
+               links: np.ndarray | None = None) -> ParsedExpression:
         """Return the relation / figure / grounds of one tagged expression."""
         start, end = expression.span
         if not expression.relation:
@@ -112,7 +127,7 @@ class EmbeddedSpatialReferenceRecognizer:
         grounds = [(s, e) for s, e in expression.grounds]
         listed = canonical_relation(phrase, READ_RELATION_PHRASES)
         if listed == "between" and len(grounds) == 1:
-            grounds = _split_at_and(tokens, *grounds[0]) or grounds
+            grounds = _split_at_and(tokens, *grounds[0], links) or grounds
         elif listed not in (None, "between") and len(grounds) > 1:
             grounds = [(grounds[0][0], grounds[-1][1])]
         elif len(grounds) > 2:
@@ -138,9 +153,15 @@ def _strip_article(phrase: str) -> str:
     return rest.strip() if first.lower() in _ARTICLES and rest.strip() else phrase
 
 
-def _split_at_and(tokens: Sequence[Token], start: int, end: int) -> list[tuple[int, int]]:
-    """Split one ground run of a "between" at its first inner "and" / "&" (or nothing)."""
+def _split_at_and(tokens: Sequence[Token], start: int, end: int,
+                  links: np.ndarray | None = None) -> list[tuple[int, int]]:
+    """Split one ground run of a "between" at its first inner "and" / "&" (or nothing).
+
+    An "and" / "&" inside a landmark name ("Friends & Brgrs") is not a split (``links``).
+    """
     for position in range(start + 1, end - 1):
+        if links is not None and links[position] == CONTINUE:
+            continue
         if tokens[position].text.lower() in ("and", "&"):
             return [(start, position), (position + 1, end)]
     return []

@@ -338,6 +338,15 @@ class RemoteSpatialReferenceRecognizer:
             RemoteOptions(base_url, model, api_key_env, timeout_s, max_retries, backoff_s)
         )
 
+    def use_landmark_names(self, names: Sequence[str]) -> None:
+        """Accept the map's landmark names, as the embedded backend does; unused here.
+
+        The chat model reads proper names from the command itself (the embedded tagger needs
+        the gazetteer for that), and sending a city's names with every request would cost
+        more than it helps.
+        """
+        del names
+
     def recognize(self, command: str) -> LiftedCommand:
         """Return the lifted command and one spatial predicate per symbol, from the model.
 

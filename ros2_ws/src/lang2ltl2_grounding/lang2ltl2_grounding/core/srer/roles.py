@@ -59,6 +59,15 @@ for _previous, _following in _NEXT.items():
     for _tag in _following:
         ALLOWED[_INDEX[_previous], _INDEX[_tag]] = True
 _FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
+_ROLE = [tag[2:] or "O" for tag in ROLE_TAGS]
+#: Inside a landmark name (gazetteer.CONTINUE): the next token keeps the previous one's role run.
+ALLOWED_CONTINUE = ALLOWED & np.array(
+    [[_ROLE[a] == _ROLE[b] and not ROLE_TAGS[b].startswith("B-") for b in range(len(ROLE_TAGS))]
+     for a in range(len(ROLE_TAGS))])
+#: A name right after a name (gazetteer.BREAK): a figure or ground run ends before it.
+ALLOWED_BREAK = ALLOWED & ~np.array(
+    [[_ROLE[a] == _ROLE[b] in ("F", "G") and ROLE_TAGS[b].startswith("I-")
+      for b in range(len(ROLE_TAGS))] for a in range(len(ROLE_TAGS))])
 #: Tags that may end a sentence (not inside a relation or a filler still waiting for a ground).
 _LAST = np.array([tag in ("O", "B-F", "I-F", "I-G") for tag in ROLE_TAGS])
 
@@ -74,15 +83,22 @@ MODIFIER_WORDS = frozenset({
 _ARTICLES = ("the ", "a ", "an ")
 
 
-def decode_tags(log_probabilities: np.ndarray) -> list[int]:
-    """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi)."""
+def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None) -> list[int]:
+    """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
+
+    ``links`` (one per token, :mod:`~lang2ltl2_grounding.core.srer.gazetteer`'s FREE /
+    CONTINUE / BREAK) narrows the transitions into a token inside a landmark name or right
+    after one; the all-``O`` sequence stays allowed, so a best sequence always exists.
+    """
     length = log_probabilities.shape[0]
     if length == 0:
         return []
+    transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
-        candidates = np.where(ALLOWED, best[:, None], -np.inf)
+        allowed = ALLOWED if links is None else transitions[int(links[position])]
+        candidates = np.where(allowed, best[:, None], -np.inf)
         back[position] = np.argmax(candidates, axis=0)
         best = candidates.max(axis=0) + log_probabilities[position]
     best = np.where(_LAST, best, -np.inf)

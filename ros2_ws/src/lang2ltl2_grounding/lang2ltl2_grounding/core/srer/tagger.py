@@ -178,8 +178,13 @@ class SpanTagger:
                 torch.tensor(lengths, dtype=torch.int64))
 
     # -- prediction --------------------------------------------------------------------------
-    def predict_tags(self, sentences: Sequence[Sequence[str]]) -> list[list[str]]:
-        """Return, for each tokenized sentence, the best allowed tag of each token."""
+    def predict_tags(self, sentences: Sequence[Sequence[str]],
+                     links: Sequence[np.ndarray | None] | None = None) -> list[list[str]]:
+        """Return, for each tokenized sentence, the best allowed tag of each token.
+
+        ``links``: per sentence, the gazetteer's per-token links (``NameGazetteer.links``) or
+        None; they keep the map's landmark names whole.
+        """
         import torch
 
         if not sentences:
@@ -187,13 +192,15 @@ class SpanTagger:
         self.network.eval()
         with torch.no_grad():
             scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
-        return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)])]
+        return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)],
+                                              None if links is None else links[row])]
                 for row, tokens in enumerate(sentences)]
 
-    def predict_expressions(self, sentences: Sequence[Sequence[str]]
+    def predict_expressions(self, sentences: Sequence[Sequence[str]],
+                            links: Sequence[np.ndarray | None] | None = None
                             ) -> list[list[RoleExpression]]:
         """Return, for each tokenized sentence, its referring expressions with their roles."""
-        return [expressions_from_tags(tags) for tags in self.predict_tags(sentences)]
+        return [expressions_from_tags(tags) for tags in self.predict_tags(sentences, links)]
 
     def predict_spans(self, sentences: Sequence[Sequence[str]]) -> list[list[tuple[int, int]]]:
         """Return, for each tokenized sentence, its RE spans as (start, end) token ranges."""

@@ -1,0 +1,80 @@
+"""The map's landmark names as a gazetteer for the SRER tagger: a name is never cut in two.
+
+A command over a real map strings proper names together that no training generator has
+seen ("... adjacent to the tre the hotel north of the Somsola and Ateneumin
+julkisivuveistokset"), and a tagger that reads word by word cuts "Ateneumin julkisivuveistokset"
+after its first word, or joins "Kirjatalo" and "Bystro" into one figure. The robot knows the
+names on its map, so the decoder may use them:
+
+- the tokens of a name found in the command share one role: a name is never split between two
+  expressions or two roles, and none of its words is a relation ("Cafe by the Sea");
+- a name that directly follows another name starts a new role run: the figure or the ground
+  ends where the next name begins ("Kirjatalo | Bystro in front of ...").
+
+Names are matched case-insensitively on the tagger's own tokens, leftmost and longest first.
+What the tagger does outside names is unchanged, and a command naming nothing on the map is
+decoded exactly as without a gazetteer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from lang2ltl2_grounding.core.srer.text import tokenize
+
+__all__ = ["BREAK", "CONTINUE", "FREE", "NameGazetteer"]
+
+#: Per-token links of :meth:`NameGazetteer.links` (what may hold between a token and the one
+#: before it): no constraint; the same role run as the previous token (inside a name); a new
+#: role run (the first token of a name right after another name).
+FREE, CONTINUE, BREAK = 0, 1, 2
+
+
+class NameGazetteer:
+    """Landmark names, matched on command tokens (module docstring).
+
+    Args:
+        names: the map's landmark names; empty or punctuation-only names are skipped.
+
+    """
+
+    def __init__(self, names: Iterable[str]) -> None:
+        by_first: dict[str, set[tuple[str, ...]]] = {}
+        for name in names:
+            words = tuple(token.text.lower() for token in tokenize(str(name)))
+            if not words or not any(character.isalnum() for character in "".join(words)):
+                continue
+            by_first.setdefault(words[0], set()).add(words)
+        #: For each first word, the names starting with it, longest first.
+        self._by_first = {word: sorted(found, key=len, reverse=True)
+                          for word, found in by_first.items()}
+        self.size = sum(len(found) for found in self._by_first.values())
+
+    def matches(self, words: Sequence[str]) -> list[tuple[int, int]]:
+        """Return the token ranges (start, end exclusive) of names in ``words``."""
+        lowered = [word.lower() for word in words]
+        found: list[tuple[int, int]] = []
+        position = 0
+        while position < len(lowered):
+            for name in self._by_first.get(lowered[position], ()):
+                end = position + len(name)
+                if tuple(lowered[position:end]) == name:
+                    found.append((position, end))
+                    position = end
+                    break
+            else:
+                position += 1
+        return found
+
+    def links(self, words: Sequence[str]) -> np.ndarray:
+        """Return one of FREE / CONTINUE / BREAK per token of ``words``."""
+        links = np.full(len(words), FREE, dtype=np.int8)
+        previous_end = -1
+        for start, end in self.matches(words):
+            links[start + 1:end] = CONTINUE
+            if start == previous_end and start > 0:
+                links[start] = BREAK
+            previous_end = end
+        return links

@@ -1,0 +1,103 @@
+"""The map's landmark names as the SRER tagger's gazetteer (core/srer/gazetteer.py).
+
+Matching and links with hand-made names; the constrained Viterbi pass with hand-made scores;
+then the committed tagger on commands whose proper names it cuts without the gazetteer.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
+from lang2ltl2_grounding.core.srer.gazetteer import BREAK, CONTINUE, FREE, NameGazetteer
+from lang2ltl2_grounding.core.srer.roles import ROLE_TAGS, decode_tags
+from lang2ltl2_grounding.core.srer.text import tokenize
+
+
+def _words(text: str) -> list[str]:
+    return [token.text for token in tokenize(text)]
+
+
+def test_names_match_leftmost_longest_and_case_insensitively() -> None:
+    gazetteer = NameGazetteer(["Food Market", "Food Market Herkku", "Lamy oy", "Kulma", "", "--"])
+    assert gazetteer.size == 4  # the empty and the punctuation-only names are skipped
+    words = _words("the bus stop south of the food market herkku Kulma Lamy Oy")
+    assert gazetteer.matches(words) == [(6, 9), (9, 10), (10, 12)]
+    links = gazetteer.links(words)
+    assert list(links[6:12]) == [FREE, CONTINUE, CONTINUE, BREAK, BREAK, CONTINUE]
+    assert not links[:6].any()
+
+
+def test_a_command_with_no_name_has_no_links() -> None:
+    assert not NameGazetteer(["Panera Bread"]).links(_words("go to the red car")).any()
+
+
+def _scores(preferred: list[str]) -> np.ndarray:
+    """Log-probabilities that prefer the given tag at each position (others far behind)."""
+    scores = np.full((len(preferred), len(ROLE_TAGS)), -5.0)
+    for position, tag in enumerate(preferred):
+        scores[position, ROLE_TAGS.index(tag)] = -0.1
+    return scores
+
+
+def test_continue_keeps_a_name_in_one_role_run() -> None:
+    # "Cafe by the Sea": the scores read "by the Sea" as a relation and its ground.
+    scores = _scores(["B-F", "I-R", "I-G", "I-G"])
+    assert [ROLE_TAGS[t] for t in decode_tags(scores)] == ["B-F", "I-R", "I-G", "I-G"]
+    links = np.array([FREE, CONTINUE, CONTINUE, CONTINUE])
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, links)] == ["B-F", "I-F", "I-F", "I-F"]
+
+
+def test_break_ends_a_figure_where_the_next_name_begins() -> None:
+    scores = _scores(["B-F", "I-F"])  # "Kirjatalo Bystro" read as one figure
+    scores[1, ROLE_TAGS.index("B-F")] = -1.0  # a new figure is the runner-up
+    links = np.array([FREE, BREAK])
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, links)] == ["B-F", "B-F"]
+
+
+def test_all_outside_stays_allowed() -> None:
+    scores = _scores(["O", "O", "O"])
+    links = np.array([FREE, CONTINUE, BREAK])
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, links)] == ["O", "O", "O"]
+
+
+@pytest.fixture(scope="module")
+def recognizer() -> EmbeddedSpatialReferenceRecognizer:
+    return EmbeddedSpatialReferenceRecognizer()
+
+
+NAMES = ["Ateneumin julkisivuveistokset", "Maalaistentalon julkisivuveistokset",
+         "Scandinavian Logistic Path OY", "Tre", "Somsola", "CAG"]
+
+
+@pytest.mark.parametrize(("command", "expressions"), [
+    ("go to the hotel north of the Somsola and Ateneumin julkisivuveistokset",
+     ["the hotel north of the Somsola", "Ateneumin julkisivuveistokset"]),
+    ("visit the CAG on the left side of Scandinavian Logistic Path OY, then "
+     "Maalaistentalon julkisivuveistokset",
+     ["the CAG on the left side of Scandinavian Logistic Path OY",
+      "Maalaistentalon julkisivuveistokset"]),
+])
+def test_the_map_names_keep_the_tagger_from_cutting_them(
+        recognizer: EmbeddedSpatialReferenceRecognizer, command: str,
+        expressions: list[str]) -> None:
+    recognizer.use_landmark_names(NAMES)
+    try:
+        spans = recognizer.find_expressions(command)
+        assert [command[start:end] for start, end in spans] == expressions
+    finally:
+        recognizer.use_landmark_names([])
+    spans = recognizer.find_expressions(command)
+    assert [command[start:end] for start, end in spans] != expressions  # what it fixes
+
+
+def test_an_and_inside_a_name_does_not_split_between(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    recognizer.use_landmark_names(["Friends & Brgrs", "Kinopalatsi"])
+    try:
+        (predicate,) = recognizer.recognize(
+            "go to the cafe between Friends & Brgrs and Kinopalatsi").predicates
+    finally:
+        recognizer.use_landmark_names([])
+    assert predicate.relation == "between"
+    assert list(predicate.grounds) == ["Friends & Brgrs", "Kinopalatsi"]
