@@ -9,7 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
-from lang2ltl2_grounding.core.srer.gazetteer import BREAK, CONTINUE, FREE, NameGazetteer
+from lang2ltl2_grounding.core.srer.gazetteer import (
+    BREAK,
+    CONTINUE,
+    FREE,
+    IN_NAME,
+    NAMED,
+    NameGazetteer,
+)
 from lang2ltl2_grounding.core.srer.roles import ROLE_TAGS, decode_tags
 from lang2ltl2_grounding.core.srer.text import tokenize
 
@@ -30,6 +37,31 @@ def test_names_match_leftmost_longest_and_case_insensitively() -> None:
 
 def test_a_command_with_no_name_has_no_links() -> None:
     assert not NameGazetteer(["Panera Bread"]).links(_words("go to the red car")).any()
+
+
+def test_name_roles() -> None:
+    gazetteer = NameGazetteer(["Kulma", "Lamy oy", "wild", "Near", "Panera"])
+    words = _words("Panera then the store right of Kulma Lamy oy near wild Near")
+    assert list(gazetteer.name_roles(words)) == [
+        IN_NAME,  # capitalized, but the command's first word
+        FREE, FREE, FREE, FREE, FREE,
+        NAMED,  # capitalized, inside the command
+        NAMED, NAMED,  # more than one word
+        FREE,  # "near" is a relation word: the name "Near" is exempt
+        IN_NAME,  # lower case
+        FREE]
+
+
+def test_name_roles_bar_relation_and_outside_tags() -> None:
+    scores = _scores(["B-F", "I-R", "I-R", "I-G"])  # "store right of Kulma"
+    scores[3] = _scores(["O"])[0]  # ... with "Kulma" read as outside
+    names = np.array([FREE, FREE, FREE, NAMED])
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, None, names)] == [
+        "B-F", "I-R", "I-R", "I-G"]
+    scores[2] = _scores(["I-G"])[0]  # "right" alone as the relation, "of Kulma" the ground
+    scores[3] = _scores(["I-R"])[0]  # ... and "Kulma" a relation word
+    names = np.array([FREE, FREE, FREE, IN_NAME])
+    assert ROLE_TAGS[decode_tags(scores, None, names)[3]] not in ("I-R", "I-X")
 
 
 def _scores(preferred: list[str]) -> np.ndarray:

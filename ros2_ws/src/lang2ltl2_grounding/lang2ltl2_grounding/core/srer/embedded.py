@@ -79,10 +79,11 @@ class EmbeddedSpatialReferenceRecognizer:
         results: list[tuple[list[Token], list[RoleExpression], np.ndarray | None]] = []
         for offset in range(0, len(tokenized), batch_size):
             batch = [[t.text for t in tokens] for tokens in tokenized[offset: offset + batch_size]]
-            links: list[np.ndarray | None] = [
-                None if gazetteer is None else gazetteer.links(words) for words in batch]
+            names = [None if gazetteer is None else gazetteer.constraints(words)
+                     for words in batch]
             with self._lock:
-                found = self.tagger.predict_expressions(batch, links)
+                found = self.tagger.predict_expressions(batch, names)
+            links = [None if found_names is None else found_names[0] for found_names in names]
             results.extend(zip(tokenized[offset: offset + batch_size], found, links,
                                strict=True))
         return results

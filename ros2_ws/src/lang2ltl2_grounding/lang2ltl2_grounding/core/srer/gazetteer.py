@@ -9,7 +9,12 @@ names on its map, so the decoder may use them:
 - the tokens of a name found in the command share one role: a name is never split between two
   expressions or two roles, and none of its words is a relation ("Cafe by the Sea");
 - a name that directly follows another name starts a new role run: the figure or the ground
-  ends where the next name begins ("Kirjatalo | Bystro in front of ...").
+  ends where the next name begins ("Kirjatalo | Bystro in front of ...");
+- a name is a figure or a ground, never relation or filler words ("right of Kulma": Kulma is
+  the ground, not part of the relation); and a name of more than one word, or one capitalized
+  word past the command's first, is part of an expression, not of the task's own words (a
+  name made only of words that relations and modifiers use, such as "Near", is exempt from
+  both rules).
 
 Names are matched case-insensitively on the tagger's own tokens, leftmost and longest first.
 What the tagger does outside names is unchanged, and a command naming nothing on the map is
@@ -24,12 +29,27 @@ import numpy as np
 
 from lang2ltl2_grounding.core.srer.text import tokenize
 
-__all__ = ["BREAK", "CONTINUE", "FREE", "NameGazetteer"]
+__all__ = ["BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "NameGazetteer"]
 
 #: Per-token links of :meth:`NameGazetteer.links` (what may hold between a token and the one
 #: before it): no constraint; the same role run as the previous token (inside a name); a new
 #: role run (the first token of a name right after another name).
 FREE, CONTINUE, BREAK = 0, 1, 2
+#: Per-token roles of :meth:`NameGazetteer.name_roles`: inside a name (figure, ground or
+#: outside); inside a name that must be part of an expression (figure or ground).
+IN_NAME, NAMED = 1, 2
+
+
+def _role_words() -> frozenset[str]:
+    """Return the words of relation phrases and relation modifiers."""
+    from lang2ltl2_grounding.core.relations import RELATION_PHRASES
+    from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
+    from lang2ltl2_grounding.core.srer.roles import MODIFIER_WORDS
+
+    words = set(MODIFIER_WORDS) | {"and", "&"}
+    for phrase in (*RELATION_PHRASES, *READ_RELATION_PHRASES):
+        words.update(token.text.lower() for token in tokenize(phrase))
+    return frozenset(words)
 
 
 class NameGazetteer:
@@ -50,6 +70,7 @@ class NameGazetteer:
         #: For each first word, the names starting with it, longest first.
         self._by_first = {word: sorted(found, key=len, reverse=True)
                           for word, found in by_first.items()}
+        self._role_words = _role_words()
         self.size = sum(len(found) for found in self._by_first.values())
 
     def matches(self, words: Sequence[str]) -> list[tuple[int, int]]:
@@ -78,3 +99,17 @@ class NameGazetteer:
                 links[start] = BREAK
             previous_end = end
         return links
+
+    def name_roles(self, words: Sequence[str]) -> np.ndarray:
+        """Return FREE / IN_NAME / NAMED per token of ``words`` (module docstring)."""
+        roles = np.full(len(words), FREE, dtype=np.int8)
+        for start, end in self.matches(words):
+            if all(word.lower() in self._role_words for word in words[start:end]):
+                continue  # "Near", "Behind the Bar"? its words may still be a relation
+            single_capitalized = end - start == 1 and start > 0 and words[start][:1].isupper()
+            roles[start:end] = NAMED if end - start > 1 or single_capitalized else IN_NAME
+        return roles
+
+    def constraints(self, words: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+        """Return :meth:`links` and :meth:`name_roles` of ``words`` (the decoder's inputs)."""
+        return self.links(words), self.name_roles(words)

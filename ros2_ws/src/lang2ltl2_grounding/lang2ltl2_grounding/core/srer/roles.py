@@ -60,6 +60,8 @@ for _previous, _following in _NEXT.items():
         ALLOWED[_INDEX[_previous], _INDEX[_tag]] = True
 _FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
 _ROLE = [tag[2:] or "O" for tag in ROLE_TAGS]
+#: Tags a landmark name's token never gets (gazetteer.IN_NAME): relation and filler words.
+_NOT_IN_NAME = [index for index, tag in enumerate(ROLE_TAGS) if tag[2:] in ("R", "X")]
 #: Inside a landmark name (gazetteer.CONTINUE): the next token keeps the previous one's role run.
 ALLOWED_CONTINUE = ALLOWED & np.array(
     [[_ROLE[a] == _ROLE[b] and not ROLE_TAGS[b].startswith("B-") for b in range(len(ROLE_TAGS))]
@@ -83,16 +85,24 @@ MODIFIER_WORDS = frozenset({
 _ARTICLES = ("the ", "a ", "an ")
 
 
-def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None) -> list[int]:
+def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
+                name_roles: np.ndarray | None = None) -> list[int]:
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
-    ``links`` (one per token, :mod:`~lang2ltl2_grounding.core.srer.gazetteer`'s FREE /
+    From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
     CONTINUE / BREAK) narrows the transitions into a token inside a landmark name or right
-    after one; the all-``O`` sequence stays allowed, so a best sequence always exists.
+    after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
+    a name's tokens, and for NAMED ones ``O`` too. A sequence of figures and ``O`` always
+    remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
     if length == 0:
         return []
+    if name_roles is not None and name_roles.any():
+        log_probabilities = log_probabilities.copy()
+        inside = name_roles >= 1
+        log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
+        log_probabilities[np.ix_(name_roles == 2, [_INDEX["O"]])] = -np.inf
     transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)

@@ -179,11 +179,12 @@ class SpanTagger:
 
     # -- prediction --------------------------------------------------------------------------
     def predict_tags(self, sentences: Sequence[Sequence[str]],
-                     links: Sequence[np.ndarray | None] | None = None) -> list[list[str]]:
+                     names: Sequence[tuple[np.ndarray, np.ndarray] | None] | None = None
+                     ) -> list[list[str]]:
         """Return, for each tokenized sentence, the best allowed tag of each token.
 
-        ``links``: per sentence, the gazetteer's per-token links (``NameGazetteer.links``) or
-        None; they keep the map's landmark names whole.
+        ``names``: per sentence, the gazetteer's per-token links and name roles
+        (``NameGazetteer.constraints``) or None; they keep the map's landmark names whole.
         """
         import torch
 
@@ -192,15 +193,16 @@ class SpanTagger:
         self.network.eval()
         with torch.no_grad():
             scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
+        constraints = names or [None] * len(sentences)
         return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)],
-                                              None if links is None else links[row])]
+                                              *(constraints[row] or (None, None)))]
                 for row, tokens in enumerate(sentences)]
 
     def predict_expressions(self, sentences: Sequence[Sequence[str]],
-                            links: Sequence[np.ndarray | None] | None = None
+                            names: Sequence[tuple[np.ndarray, np.ndarray] | None] | None = None
                             ) -> list[list[RoleExpression]]:
         """Return, for each tokenized sentence, its referring expressions with their roles."""
-        return [expressions_from_tags(tags) for tags in self.predict_tags(sentences, links)]
+        return [expressions_from_tags(tags) for tags in self.predict_tags(sentences, names)]
 
     def predict_spans(self, sentences: Sequence[Sequence[str]]) -> list[list[tuple[int, int]]]:
         """Return, for each tokenized sentence, its RE spans as (start, end) token ranges."""
