@@ -61,7 +61,7 @@ for _previous, _following in _NEXT.items():
 _FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
 _ROLE = [tag[2:] or "O" for tag in ROLE_TAGS]
 #: Tags a landmark name's token never gets (gazetteer.IN_NAME): relation and filler words.
-_NOT_IN_NAME = [index for index, tag in enumerate(ROLE_TAGS) if tag[2:] in ("R", "X")]
+_NOT_IN_NAME = np.array([tag[2:] in ("R", "X") for tag in ROLE_TAGS])
 #: Inside a landmark name (gazetteer.CONTINUE): the next token keeps the previous one's role run.
 ALLOWED_CONTINUE = ALLOWED & np.array(
     [[_ROLE[a] == _ROLE[b] and not ROLE_TAGS[b].startswith("B-") for b in range(len(ROLE_TAGS))]
@@ -102,7 +102,7 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
         log_probabilities = log_probabilities.copy()
         inside = name_roles >= 1
         log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
-        log_probabilities[np.ix_(name_roles == 2, [_INDEX["O"]])] = -np.inf
+        log_probabilities[name_roles == 2, _INDEX["O"]] = -np.inf
     transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
