@@ -118,6 +118,11 @@ def _convert_string(slot_type: Any, value: Any, path: str, owner: str) -> str:
                                "(quote it: 'text')")
     if not isinstance(value, str):
         value = str(value)
+    if '\0' in value:
+        raise MessageYamlError(
+            f"field '{path}' of {owner} holds a NUL character (\\0) at position "
+            f"{value.index(chr(0))}; a ROS 2 string ends at its first NUL, so the rest would be "
+            'cut off on the way: remove it')
     maximum = getattr(slot_type, 'maximum_size', None)
     if isinstance(maximum, int) and len(value) > maximum:
         raise MessageYamlError(f"field '{path}' of {owner} holds at most {maximum} characters; "

@@ -119,6 +119,8 @@ def test_echo_truncates_long_values_unless_full_length() -> None:
      "field 'groundings' of lang2ltl2_msgs/msg/GroundedLTL is a sequence"),
     ('std_msgs/msg/String', "{data: 'x'", 'not valid YAML'),
     ('std_msgs/msg/String', '[1, 2]', 'must be a YAML mapping'),
+    ('std_msgs/msg/String', '{data: "go to\\0 the bank"}',
+     "field 'data' of std_msgs/msg/String holds a NUL character (\\0) at position 5"),
 ])
 def test_errors_name_the_field(type_name: str, text: str, expected: str) -> None:
     with pytest.raises(MessageYamlError) as caught:

@@ -93,6 +93,8 @@ def test_held_out_metrics_file_matches_the_model() -> None:
         ("", InvalidCommandError, "the command is empty"),
         ("   \n ", InvalidCommandError, "the command is empty"),
         ("go to the bank " * 200, InvalidCommandError, "limit of 2000"),
+        ("go to the bank\0 and then the park", InvalidCommandError,
+         r"NUL character \(\\0\) at position 14"),
     ],
 )
 def test_invalid_commands(recognizer: EmbeddedSpatialReferenceRecognizer, command: str,

@@ -17,6 +17,12 @@ def validate_command(command: object) -> str:
             f"the command must be text, got {type(command).__name__}; send a sentence such as "
             "'go to the bakery'"
         )
+    if "\0" in command:
+        raise InvalidCommandError(
+            f"the command holds a NUL character (\\0) at position {command.index(chr(0))}; "
+            "over ROS 2 or zenoh a string ends at its first NUL and the rest would be lost: "
+            "remove it and send the command again"
+        )
     text = " ".join(command.split())
     if not text:
         raise InvalidCommandError(
