@@ -135,6 +135,21 @@ def test_description_and_captions(embedder: SentenceTransformerEmbedder) -> None
     assert ranker.rank("a bench")[0].landmark_id == "lm_2"
 
 
+def test_a_phrase_that_is_a_name_ranks_that_landmark_first(
+        embedder: SentenceTransformerEmbedder) -> None:
+    shop = Landmark("alko_fabianinkatu", "Alko Fabianinkatu", {"shop": "alcohol"}, 0, 0, "w")
+    street = Landmark("fabianinkatu", "Fabianinkatu", {"highway": "residential"}, 9, 0, "w")
+    kirjatalo = Landmark("kirjatalo", "Kirjatalo", {"shop": "books"}, 5, 5, "w")
+    kirjokanta = Landmark("kirjokanta", "Kirjokanta", {"shop": "craft"}, 6, 5, "w")
+    ranker = LandmarkRanker([street, shop, kirjokanta, kirjatalo], embedder)
+    for phrase, expected in [("alko fabianinkatu", "alko_fabianinkatu"),
+                             ("the Kirjatalo", "kirjatalo"), ("Fabianinkatu", "fabianinkatu")]:
+        best = ranker.rank(phrase)[0]
+        assert (best.landmark_id, best.score) == (expected, 1.0), phrase
+    assert ranker.score_landmarks("kirjatalo", ["kirjatalo"]) == {"kirjatalo": 1.0}
+    assert ranker.rank("a bookshop")[0].score < 1.0  # a kind, not a name
+
+
 def test_empty_map_and_empty_phrase(embedder: SentenceTransformerEmbedder) -> None:
     with pytest.raises(NoLandmarkMatchError, match="has no landmarks"):
         LandmarkRanker([], embedder, map_name="empty").rank("the bank")

@@ -98,6 +98,14 @@ def landmark_description(landmark: Landmark) -> str:
     return ". ".join(part for part in [text, *captions] if part) or fallback
 
 
+def _name_key(text: str) -> str:
+    """Return a name or phrase folded for exact comparison (case, article, spacing)."""
+    words = str(text).casefold().split()
+    if len(words) > 1 and words[0] in ("the", "a", "an"):
+        words = words[1:]
+    return " ".join(words).strip(" .!?")
+
+
 class LandmarkRanker:
     """Rank the landmarks of one map for referring expressions by embedding similarity.
 
@@ -115,6 +123,10 @@ class LandmarkRanker:
         cache_hit: True when the landmark vectors came from the cache, False when they were
             embedded (and written to it), None without a cache.
 
+    A phrase that is a landmark's name exactly (letter case, a leading article and spacing
+    aside: "the rautatientori, laituri 6") scores 1.0 for that landmark: embeddings of
+    proper names the model never saw put "Kirjatalo" nearer "Kirjokanta" than itself, and
+    "alko fabianinkatu" nearer the street Fabianinkatu than the shop.
     """
 
     def __init__(
@@ -147,6 +159,11 @@ class LandmarkRanker:
             if text_mode in ("both", "description"):
                 texts.append([landmark_description(landmark) for landmark in self.landmarks])
         self._views = self._embed_views(texts, cache)
+        self._named: dict[str, list[int]] = {}
+        for index, landmark in enumerate(self.landmarks):  # every text view holds the name
+            key = _name_key(landmark.name)
+            if key:
+                self._named.setdefault(key, []).append(index)
 
     def _embed_views(
         self, texts: list[list[str]], cache: EmbeddingCache | None
@@ -177,6 +194,9 @@ class LandmarkRanker:
             return np.zeros(0, dtype=np.float32)
         query = self.embedder.embed([expression])[0]
         best: np.ndarray = np.max(np.stack([view @ query for view in self._views]), axis=0)
+        named = self._named.get(_name_key(expression))
+        if named:
+            best[named] = 1.0
         return best
 
     def score_landmarks(
