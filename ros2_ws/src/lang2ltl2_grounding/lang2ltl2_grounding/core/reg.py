@@ -119,14 +119,15 @@ class LandmarkRanker:
         cache: an on-disk embedding cache for the landmark vectors; None (default): embed
             every landmark. An embedder without ``identity()`` is never cached.
 
-    Attributes:
-        cache_hit: True when the landmark vectors came from the cache, False when they were
-            embedded (and written to it), None without a cache.
-
     A phrase that is a landmark's name exactly (letter case, a leading article and spacing
     aside: "the rautatientori, laituri 6") scores 1.0 for that landmark: embeddings of
     proper names the model never saw put "Kirjatalo" nearer "Kirjokanta" than itself, and
     "alko fabianinkatu" nearer the street Fabianinkatu than the shop.
+
+    Attributes:
+        cache_hit: True when the landmark vectors came from the cache, False when they were
+            embedded (and written to it), None without a cache.
+
     """
 
     def __init__(
