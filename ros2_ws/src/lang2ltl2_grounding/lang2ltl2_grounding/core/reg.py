@@ -56,6 +56,18 @@ LANDMARK_TEXT_MODES: tuple[str, ...] = ("both", "text", "description")
 # OSM keys whose value says what kind of place a landmark is, most telling first.
 _KIND_KEYS = ("shop", "amenity", "tourism", "leisure", "historic", "office", "craft", "building")
 _GENERIC_VALUES = frozenset({"yes", "no", "true", "1"})
+#: Keys whose values name what is sold or done, not the place: "shop=convenience" is a
+#: convenience shop, "office=company" a company office; the noun is added unless the value
+#: already ends with a word for such a place ("supermarket", "bakery", "department store").
+_KIND_NOUNS = {"shop": "shop", "office": "office"}
+#: Amenity values that name a service, with the place they mean.
+_AMENITY_PLACES = {"fast food": "fast food restaurant", "parking": "parking lot"}
+_PLACE_WORDS = frozenset({
+    "shop", "store", "market", "supermarket", "mall", "bakery", "kiosk", "centre", "center",
+    "boutique", "outlet", "pharmacy", "chemist", "hairdresser", "butcher", "florist",
+    "optician", "greengrocer", "newsagent", "office", "agency", "agent", "studio", "salon",
+    "parlour", "parlor", "gallery", "dealer", "laundry", "bar",
+})
 
 
 def _words(value: str) -> str:
@@ -63,10 +75,15 @@ def _words(value: str) -> str:
     return re.sub(r"\s*;\s*", ", ", value.replace("_", " ")).strip()
 
 
+def _article(words: str) -> str:
+    return "an" if words[:1].lower() in "aeiou" and words[:1] else "a"
+
+
 def landmark_description(landmark: Landmark) -> str:
     """Return a short natural description of a landmark from its name, tags and captions.
 
     "Jiaho supermarket" with ``shop=supermarket`` -> "a supermarket called Jiaho supermarket";
+    "Alepa" with ``shop=convenience`` -> "a convenience shop called Alepa";
     "Happy Lamb Hot Pot" with ``amenity=restaurant, cuisine=chinese`` -> "a chinese restaurant
     called Happy Lamb Hot Pot". Captions follow, so image-only landmarks are described too.
     """
@@ -76,6 +93,11 @@ def landmark_description(landmark: Landmark) -> str:
         value = tags.get(key, "").strip()
         if value and value.lower() not in _GENERIC_VALUES:
             kind = _words(value)
+            if key == "amenity":
+                kind = _AMENITY_PLACES.get(kind.lower(), kind)
+            noun = _KIND_NOUNS.get(key)
+            if noun and kind.split(" ")[-1].lower() not in _PLACE_WORDS:
+                kind = f"{kind} {noun}"
             if key == "building" and kind not in ("building",):
                 kind = f"{kind} building"
             break
@@ -86,11 +108,11 @@ def landmark_description(landmark: Landmark) -> str:
         kind = f"{cuisine} {kind}"
     name = landmark.name.strip()
     if kind and name:
-        text = f"a {kind} called {name}"
+        text = f"{_article(kind)} {kind} called {name}"
     elif name:
         text = name
     else:
-        text = f"a {kind}" if kind else ""
+        text = f"{_article(kind)} {kind}" if kind else ""
     captions = [caption.text for caption in landmark.captions if caption.text.strip()]
     # With nothing else, the id; but not for an image-only landmark, whose id is the map
     # builder's label of what it drew (the image speaks only through its captions).
