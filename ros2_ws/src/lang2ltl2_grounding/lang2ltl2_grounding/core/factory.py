@@ -50,7 +50,9 @@ def build_pipeline(
     embedder = make_embedder(choice.embeddings, **choice.options.get("embeddings", {}))
     landmarks = list(semantic_map.landmarks.values())
     recognizer = make_recognizer(choice.srer, **choice.options.get("srer", {}))
-    recognizer.use_landmark_names([landmark.name for landmark in landmarks if landmark.name])
+    use_names = getattr(recognizer, "use_landmark_names", None)  # optional for a recognizer
+    if use_names is not None:
+        use_names([landmark.name for landmark in landmarks if landmark.name])
     ranker = LandmarkRanker(landmarks, embedder, map_name=semantic_map.name,
                             cache=open_embedding_cache(cache_dir))
     return GroundingPipeline(
