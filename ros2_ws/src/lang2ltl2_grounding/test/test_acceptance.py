@@ -12,6 +12,7 @@ from lang2ltl2_grounding.core.acceptance import (
     AcceptancePolicy,
     Part,
     command_verbs,
+    names_with_symbols,
     stray_characters,
     weakest,
 )
@@ -80,6 +81,20 @@ def test_a_phrase_of_stray_symbols_is_refused_naming_it() -> None:
     assert refusal.value.weakest_part == f"referring expression {expression!r}"
     AcceptancePolicy(require_word_phrases=False, require_verb=False).check_lifted(
         _lifted(command, "{command: then a", expression))
+
+
+def test_symbols_of_a_landmark_name_are_not_stray() -> None:
+    names = names_with_symbols(['Emporio "U"', "T`UOMO Menswear", "Le Chef", "Pääposti"])
+    assert names == ('Emporio "U"', "T`UOMO Menswear")
+    command = 'go to the pub alongside emporio "u", then T`UOMO Menswear'
+    lifted = _lifted(command, "go to a, then b", 'the pub alongside emporio "u"',
+                     "T`UOMO Menswear")
+    with pytest.raises(CommandRefusedError, match="stray symbols"):
+        POLICY.check_lifted(lifted)  # without the map's names
+    POLICY.check_lifted(lifted, names)
+    with pytest.raises(CommandRefusedError, match="stray symbols"):  # other symbols still are
+        POLICY.check_lifted(_lifted('go to Emporio "U" {x}', "go to a", 'Emporio "U" {x}'),
+                            names)
 
 
 def test_a_phrase_that_is_not_in_the_command_is_refused() -> None:

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import re
 import unicodedata
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -59,6 +59,7 @@ __all__ = [
     "Part",
     "command_verbs",
     "is_verb",
+    "names_with_symbols",
     "stray_characters",
     "weakest",
 ]
@@ -139,6 +140,21 @@ def stray_characters(text: str, allowed: frozenset[str] = PHRASE_PUNCTUATION) ->
     return list(found)
 
 
+def names_with_symbols(names: Iterable[str]) -> tuple[str, ...]:
+    """Return the names that hold characters :func:`stray_characters` would call stray."""
+    return tuple(sorted({name for name in names if stray_characters(name)}))
+
+
+def _without_names(expression: str, names: Sequence[str]) -> str:
+    """Return ``expression`` with every landmark name in it (letter case aside) blanked out."""
+    folded = expression.casefold()
+    for name in names:
+        key = name.casefold()
+        if key and key in folded:
+            folded = folded.replace(key, " ")
+    return folded
+
+
 def _shown(characters: Sequence[str]) -> str:
     return " ".join(repr(character) for character in characters[:5])
 
@@ -175,12 +191,17 @@ class AcceptancePolicy:
             if not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must lie in [0, 1], not {value!r}")
 
-    def check_lifted(self, lifted: LiftedCommand) -> None:
-        """Refuse a command whose phrases are not words of it, or whose lifted form has no verb."""
+    def check_lifted(self, lifted: LiftedCommand,
+                     landmark_names: Sequence[str] = ()) -> None:
+        """Refuse a command whose phrases are not words of it, or whose lifted form has no verb.
+
+        ``landmark_names``: the map's names; the characters of a name found in a phrase are
+        never stray (a shop is called 'Emporio "U"', another 'T`UOMO Menswear').
+        """
         if self.require_word_phrases:
             command = _squeezed(lifted.command)
             for predicate in lifted.predicates:
-                self._check_phrase(predicate, command)
+                self._check_phrase(predicate, command, landmark_names)
         if not self.require_verb:
             return
         text = _ARROWS.sub(" ", lifted.lifted_command)
@@ -200,7 +221,8 @@ class AcceptancePolicy:
                 weakest_part="task")
 
     @staticmethod
-    def _check_phrase(predicate: SpatialPredicate, command: str) -> None:
+    def _check_phrase(predicate: SpatialPredicate, command: str,
+                      landmark_names: Sequence[str] = ()) -> None:
         expression = predicate.expression
         part = f"referring expression {expression!r}"
         if _squeezed(expression) not in command:
@@ -208,7 +230,7 @@ class AcceptancePolicy:
                 f"the place {expression!r} is not a phrase of the command; the recognizer made it "
                 "up: name the places as they are called, e.g. 'go to the bakery'",
                 weakest_part=part)
-        stray = stray_characters(expression)
+        stray = stray_characters(_without_names(expression, landmark_names))
         if stray:
             raise CommandRefusedError(
                 f"the place {expression!r} holds stray symbols ({_shown(stray)}), not only words; "

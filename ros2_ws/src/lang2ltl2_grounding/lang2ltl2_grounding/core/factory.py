@@ -40,6 +40,7 @@ def build_pipeline(
     ``ambiguity_margin``: candidates within it of a chosen landmark's score are listed as
     that grounding's alternatives.
     """
+    from lang2ltl2_grounding.core.acceptance import names_with_symbols
     from lang2ltl2_grounding.core.embeddings import make_embedder, open_embedding_cache
     from lang2ltl2_grounding.core.lt.translator import make_translator
     from lang2ltl2_grounding.core.reg import LandmarkRanker
@@ -50,9 +51,10 @@ def build_pipeline(
     embedder = make_embedder(choice.embeddings, **choice.options.get("embeddings", {}))
     landmarks = list(semantic_map.landmarks.values())
     recognizer = make_recognizer(choice.srer, **choice.options.get("srer", {}))
+    names = [landmark.name for landmark in landmarks if landmark.name]
     use_names = getattr(recognizer, "use_landmark_names", None)  # optional for a recognizer
     if use_names is not None:
-        use_names([landmark.name for landmark in landmarks if landmark.name])
+        use_names(names)
     ranker = LandmarkRanker(landmarks, embedder, map_name=semantic_map.name,
                             cache=open_embedding_cache(cache_dir))
     return GroundingPipeline(
@@ -64,5 +66,6 @@ def build_pipeline(
         map_name=semantic_map.name,
         top_k=top_k,
         ambiguity_margin=ambiguity_margin,
+        symbol_names=names_with_symbols(names),
     )
 

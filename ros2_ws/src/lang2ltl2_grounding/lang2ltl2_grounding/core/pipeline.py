@@ -195,6 +195,9 @@ class GroundingPipeline:
     acceptance: AcceptancePolicy = field(default_factory=AcceptancePolicy)
     #: Candidates scoring within this of the chosen landmark are listed as its alternatives.
     ambiguity_margin: float = DEFAULT_AMBIGUITY_MARGIN
+    #: The map's landmark names that hold symbols ('Emporio "U"'): the acceptance check does
+    #: not call those symbols stray in a phrase that names the landmark.
+    symbol_names: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.ambiguity_margin <= 1.0:
@@ -230,7 +233,7 @@ class GroundingPipeline:
         started = time.perf_counter()
         text = validate_command(command)
         lifted = await _resolve(self.recognizer.recognize(text))
-        self.acceptance.check_lifted(lifted)
+        self.acceptance.check_lifted(lifted, self.symbol_names)
         timings["srer_ms"] = _elapsed_ms(started)
 
         step = time.perf_counter()

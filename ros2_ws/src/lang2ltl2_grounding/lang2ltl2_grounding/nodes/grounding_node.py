@@ -68,6 +68,7 @@ from lang2ltl2_grounding.conversions import (
     translate_request,
     translation_from_response,
 )
+from lang2ltl2_grounding.core.acceptance import names_with_symbols
 from lang2ltl2_grounding.core.errors import GroundingError
 from lang2ltl2_grounding.core.pipeline import DEFAULT_AMBIGUITY_MARGIN, GroundingPipeline
 from lang2ltl2_grounding.core.types import (
@@ -292,6 +293,7 @@ class GroundingNode(Node):
             ambiguity_margin=self.config.ambiguity_margin)
         self._robot_xy = (0.0, 0.0)
         self._map_name = ""
+        self._symbol_names: tuple[str, ...] = ()
         #: nl_command sequence numbers: the last one given, and the newest command's.
         self._sequence_lock = threading.Lock()
         self._last_sequence = 0
@@ -314,6 +316,7 @@ class GroundingNode(Node):
 
     def _on_map(self, message: SemanticMapMsg) -> None:
         self._map_name = message.name
+        self._symbol_names = names_with_symbols(landmark.name for landmark in message.landmarks)
 
     def _on_pose(self, message: PoseStamped) -> None:
         self._robot_xy = robot_xy_from_pose(message)
@@ -378,7 +381,8 @@ class GroundingNode(Node):
     async def ground(self, command: str) -> GroundedLTL:
         """Ground one command through the module nodes; never raises."""
         stamp = self.get_clock().now().to_msg()
-        pipeline = replace(self._pipeline, map_name=self._map_name)
+        pipeline = replace(self._pipeline, map_name=self._map_name,
+                           symbol_names=self._symbol_names)
         try:
             result = await pipeline.ground_async(command, self._robot_xy)
         except (GroundingError, StepError) as error:
