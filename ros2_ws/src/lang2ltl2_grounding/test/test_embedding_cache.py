@@ -83,7 +83,7 @@ def test_a_second_build_embeds_nothing_and_ranks_the_same(tmp_path: Path) -> Non
     cache = EmbeddingCache(tmp_path)
     first_embedder = CountingEmbedder()
     first = _ranker(cache, first_embedder)
-    assert first.cache_hit is False and first_embedder.calls == 2  # map text + description
+    assert first.cache_hit is False and first_embedder.calls == 1  # every view's distinct texts, one call
     assert len(list(tmp_path.glob("*.npy"))) == 1 and len(list(tmp_path.glob("*.json"))) == 1
     second_embedder = CountingEmbedder()
     second = _ranker(cache, second_embedder)
@@ -137,7 +137,7 @@ def test_a_corrupt_entry_is_ignored_with_a_warning_and_rewritten(
     warnings = Warnings()
     embedder = CountingEmbedder()
     ranker = _ranker(EmbeddingCache(tmp_path, warn=warnings), embedder)
-    assert ranker.cache_hit is False and embedder.calls == 2
+    assert ranker.cache_hit is False and embedder.calls == 1
     assert len(warnings.messages) == 1
     assert "ignoring the embedding cache entry" in warnings.messages[0]
     assert array_path.read_bytes() == good  # rewritten whole
@@ -162,7 +162,7 @@ def test_an_embedder_without_identity_is_never_cached(tmp_path: Path) -> None:
     cache = EmbeddingCache(tmp_path)
     embedder = AnonymousEmbedder()
     ranker = LandmarkRanker(_landmarks(), embedder, cache=cache)
-    assert ranker.cache_hit is None and embedder.calls == 2
+    assert ranker.cache_hit is None and embedder.calls == 1
     assert not list(tmp_path.iterdir())
 
 

@@ -79,13 +79,14 @@ def _article(words: str) -> str:
     return "an" if words[:1].lower() in "aeiou" and words[:1] else "a"
 
 
-def landmark_description(landmark: Landmark) -> str:
+def landmark_description(landmark: Landmark, captions: bool = True) -> str:
     """Return a short natural description of a landmark from its name, tags and captions.
 
     "Jiaho supermarket" with ``shop=supermarket`` -> "a supermarket called Jiaho supermarket";
     "Alepa" with ``shop=convenience`` -> "a convenience shop called Alepa";
     "Happy Lamb Hot Pot" with ``amenity=restaurant, cuisine=chinese`` -> "a chinese restaurant
-    called Happy Lamb Hot Pot". Captions follow, so image-only landmarks are described too.
+    called Happy Lamb Hot Pot". Captions follow (unless ``captions`` is False and there is a
+    name or a kind), so image-only landmarks are described too.
     """
     tags = landmark.tags
     kind = ""
@@ -113,11 +114,13 @@ def landmark_description(landmark: Landmark) -> str:
         text = name
     else:
         text = f"{_article(kind)} {kind}" if kind else ""
-    captions = [caption.text for caption in landmark.captions if caption.text.strip()]
+    if text and not captions:
+        return text
+    captions_text = [caption.text for caption in landmark.captions if caption.text.strip()]
     # With nothing else, the id; but not for an image-only landmark, whose id is the map
     # builder's label of what it drew (the image speaks only through its captions).
     fallback = "an unnamed landmark" if landmark.images else landmark.id.replace("_", " ")
-    return ". ".join(part for part in [text, *captions] if part) or fallback
+    return ". ".join(part for part in [text, *captions_text] if part) or fallback
 
 
 def _name_key(text: str) -> str:
@@ -181,6 +184,9 @@ class LandmarkRanker:
                 texts.append([landmark.text() for landmark in self.landmarks])
             if text_mode in ("both", "description"):
                 texts.append([landmark_description(landmark) for landmark in self.landmarks])
+            if text_mode == "both":  # what and who it is alone: captions dilute that
+                texts.append([landmark_description(landmark, captions=False)
+                              for landmark in self.landmarks])
         self._views = self._embed_views(texts, cache)
         self._named: dict[str, list[int]] = {}
         for index, landmark in enumerate(self.landmarks):  # every text view holds the name
@@ -204,7 +210,12 @@ class LandmarkRanker:
             if cached is not None:
                 self.cache_hit = True
                 return cached
-        views = [np.asarray(self.embedder.embed(view), dtype=np.float32) for view in texts]
+        # Each distinct text once: most landmarks have no captions, so the caption-free
+        # description repeats the description.
+        unique = list(dict.fromkeys(text for view in texts for text in view))
+        vectors = np.asarray(self.embedder.embed(unique), dtype=np.float32)
+        row_of = {text: row for row, text in enumerate(unique)}
+        views = [vectors[[row_of[text] for text in view]] for view in texts]
         if cache is not None and identity is not None:
             self.cache_hit = False
             cache.store(key, views, {"identity": identity, "text_mode": self.text_mode,
