@@ -83,7 +83,7 @@ def test_a_second_build_embeds_nothing_and_ranks_the_same(tmp_path: Path) -> Non
     cache = EmbeddingCache(tmp_path)
     first_embedder = CountingEmbedder()
     first = _ranker(cache, first_embedder)
-    assert first.cache_hit is False and first_embedder.calls == 1  # every view's distinct texts, one call
+    assert first.cache_hit is False and first_embedder.calls == 1  # distinct texts, one call
     assert len(list(tmp_path.glob("*.npy"))) == 1 and len(list(tmp_path.glob("*.json"))) == 1
     second_embedder = CountingEmbedder()
     second = _ranker(cache, second_embedder)
