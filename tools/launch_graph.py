@@ -226,6 +226,10 @@ def stop(nodes: list[NodeProcess], grace_s: float = 5.0) -> None:
             node.log.close()
 
 
+#: How long the readiness probe waits for one answer before it asks again.
+PROBE_ATTEMPT_S = 3.0
+
+
 def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
                respawn: bool = False) -> float:
     """Block until the graph answers /ground_command; return seconds taken.
@@ -257,12 +261,15 @@ def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
                 if time.monotonic() - started > timeout_s:
                     raise SystemExit(f"launch_graph: {name} did not come up in {timeout_s:.0f} s")
             while True:
+                # A request sent just as a (restarted) server is discovered can be lost
+                # without a trace: ask again every PROBE_ATTEMPT_S instead of waiting it out.
                 future = client.call_async(request)
-                rclpy.spin_until_future_complete(probe, future, timeout_sec=timeout_s)
+                rclpy.spin_until_future_complete(probe, future, timeout_sec=PROBE_ATTEMPT_S)
                 alive_or_exit()
-                response = future.result()
+                response = future.result() if future.done() else None
                 if response is not None:
                     return response
+                client.remove_pending_request(future)
                 if time.monotonic() - started > timeout_s:
                     raise SystemExit(f"launch_graph: {name} did not answer in {timeout_s:.0f} s")
 

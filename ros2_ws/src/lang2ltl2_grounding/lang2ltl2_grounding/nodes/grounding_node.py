@@ -135,12 +135,16 @@ class ModuleService:
     just as a new server is discovered can miss it too. So each call also notes which server
     endpoints it was sent to (the GIDs of the request topic's readers, where the middleware
     names that topic ``rq/<service>Request`` as Fast DDS does); when that set changes while the
-    call waits, the request is sent again, at most ``RESENDS`` times: every module service is a
-    pure function of its request and the latched map, so a duplicate answer is harmless.
+    call waits, the request is sent again, and a request sent again is sent once more if it
+    is not answered within ``RESEND_SETTLE_S`` (the new server may not have matched it yet);
+    at most ``RESENDS`` times in all. Every module service is a pure function of its request
+    and the latched map, so a duplicate answer is harmless.
     """
 
     #: Sends of one request after its servers changed, before the step fails.
-    RESENDS = 2
+    RESENDS = 4
+    #: How long a request sent again waits for its answer before it is sent once more.
+    RESEND_SETTLE_S = 2.0
 
     def __init__(
         self,
@@ -180,20 +184,28 @@ class ModuleService:
         for resends_left in range(self.RESENDS, -1, -1):
             servers = self._servers()
             future = client.call_async(request)
+            sent_at = time.monotonic()
+            # A request sent again, with sends left, is sent once more if it goes unanswered.
+            settles = self.RESENDS > resends_left > 0
             why: list[str] = []
 
             def check(future: Any = future, servers: frozenset = servers,
-                      why: list[str] = why) -> None:
+                      why: list[str] = why, sent_at: float = sent_at,
+                      settles: bool = settles) -> None:
                 if future.done():
                     return
+                now = time.monotonic()
                 if not client.service_is_ready():
                     why.append("gone")
                     future.cancel()
-                elif time.monotonic() >= deadline:
+                elif now >= deadline:
                     why.append("timeout")
                     future.cancel()
                 elif servers and self._servers() not in (servers, frozenset()):
                     why.append("replaced")
+                    future.cancel()
+                elif settles and now - sent_at >= self.RESEND_SETTLE_S:
+                    why.append("replaced")  # sent again, still unanswered: once more
                     future.cancel()
 
             timer = self._node.create_timer(
