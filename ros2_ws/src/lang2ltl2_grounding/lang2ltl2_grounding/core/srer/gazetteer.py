@@ -89,21 +89,26 @@ class NameGazetteer:
                 position += 1
         return found
 
-    def links(self, words: Sequence[str]) -> np.ndarray:
-        """Return one of FREE / CONTINUE / BREAK per token of ``words``."""
+    def links(self, words: Sequence[str],
+              found: Sequence[tuple[int, int]] | None = None) -> np.ndarray:
+        """Return one of FREE / CONTINUE / BREAK per token of ``words``.
+
+        ``found``: :meth:`matches` of ``words``, when the caller has them already.
+        """
         links = np.full(len(words), FREE, dtype=np.int8)
         previous_end = -1
-        for start, end in self.matches(words):
+        for start, end in self.matches(words) if found is None else found:
             links[start + 1:end] = CONTINUE
             if start == previous_end and start > 0:
                 links[start] = BREAK
             previous_end = end
         return links
 
-    def name_roles(self, words: Sequence[str]) -> np.ndarray:
+    def name_roles(self, words: Sequence[str],
+                   found: Sequence[tuple[int, int]] | None = None) -> np.ndarray:
         """Return FREE / IN_NAME / NAMED per token of ``words`` (module docstring)."""
         roles = np.full(len(words), FREE, dtype=np.int8)
-        for start, end in self.matches(words):
+        for start, end in self.matches(words) if found is None else found:
             if all(word.lower() in self._role_words for word in words[start:end]):
                 continue  # "Near", "Behind the Bar"? its words may still be a relation
             single_capitalized = end - start == 1 and start > 0 and words[start][:1].isupper()
@@ -112,4 +117,5 @@ class NameGazetteer:
 
     def constraints(self, words: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
         """Return :meth:`links` and :meth:`name_roles` of ``words`` (the decoder's inputs)."""
-        return self.links(words), self.name_roles(words)
+        found = self.matches(words)
+        return self.links(words, found), self.name_roles(words, found)
