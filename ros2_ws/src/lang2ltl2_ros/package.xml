@@ -8,6 +8,7 @@
   <license>MIT</license>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <test_depend>lang2ltl2_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
   <export>
     <build_type>ament_python</build_type>

@@ -9,9 +9,14 @@ predicate grounding). The node only converts messages (``conversions.py``); the 
 success or failure, is published on ``grounded_ltl``, a failure with its reason. Every name
 is relative (``lang2ltl2_grounding.names``), so the graph runs under a namespace.
 
-Service callbacks are coroutines: the pipeline awaits the step adapters, which await the
-module services' futures, answered in a separate reentrant callback group of a
-MultiThreadedExecutor, so no callback ever blocks the executor waiting on another.
+Every grounding runs as a coroutine on the node's asyncio loop (a thread of its own,
+``lang2ltl2_ros.asyncio_bridge``): the pipeline awaits the step adapters, which await the
+module services' answers. The services' clients sit on a hidden node spun by its own
+single-threaded executor, and each answer wakes its coroutine through asyncio, never through
+rclpy's task polling (which, in Jazzy's rclpy 7.1.6, can leave an answered coroutine waiting
+for an unrelated wake-up: the cause of the graph's former second-long latency tail). The
+``ground_command`` callback awaits its grounding with ``EventLoopThread.result_for_rclpy``,
+which wakes the node's executor until that callback has resumed.
 
 The latest command wins: ``nl_command`` messages are numbered in arrival order (from 1; the
 subscription's callback is mutually exclusive and only numbers the command and starts its
@@ -26,9 +31,11 @@ one respawned before discovery dropped the dead process gets the request again
 
 from __future__ import annotations
 
+import asyncio
 import threading
 import time
 from collections.abc import Sequence
+from contextlib import ExitStack
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -43,16 +50,13 @@ from lang2ltl2_msgs.srv import (
     RecognizeSpatialReferences,
     TranslateLifted,
 )
+from lang2ltl2_ros.asyncio_bridge import EventLoopThread, asyncio_future
 from lang2ltl2_ros.parameters import declare_config, describe
 from lang2ltl2_ros.qos import MAP_QOS, POSE_QOS, STREAM_QOS
-from lang2ltl2_ros.spinning import spin_until_shutdown
-from rclpy.callback_groups import (
-    CallbackGroup,
-    MutuallyExclusiveCallbackGroup,
-    ReentrantCallbackGroup,
-)
+from lang2ltl2_ros.spinning import spin_until_shutdown, spinning
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.client import Client
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -118,17 +122,23 @@ class GroundingConfig(AcceptanceParameters):
         "alternatives (SymbolGrounding.alternatives: 'which cafe?'); 0: exact ties only"))
 
 
+#: The hidden node (a leading underscore) holding the module services' clients and the robot
+#: pose subscription, spun by a single-threaded executor of its own.
+IO_NODE = "_grounding_io"
+STOPPED_WHILE_GROUNDING = ("the grounding node stopped while grounding this command; send it "
+                           "again once the node is back")
+
+
 class StepError(Exception):
     """A module node answered with an error, or did not answer in time."""
 
 
 class ModuleService:
-    """One module node's service, awaited from a coroutine, with the node's timeout.
+    """One module node's service, awaited from a coroutine on the node's asyncio loop.
 
     Raises StepError when the service has no server, when its server goes away while the call
     is pending (checked every ``check_period_s``), when it does not answer within
-    ``timeout_s`` (a timer cancels the future), or when it answers ``success: false`` (its
-    error passed through).
+    ``timeout_s``, or when it answers ``success: false`` (its error passed through).
 
     A server that dies and is respawned before discovery drops it leaves the service "ready"
     all along, while the request sent to the dead one is never answered; and a request sent
@@ -139,6 +149,9 @@ class ModuleService:
     is not answered within ``RESEND_SETTLE_S`` (the new server may not have matched it yet);
     at most ``RESENDS`` times in all. Every module service is a pure function of its request
     and the latched map, so a duplicate answer is harmless.
+
+    The client is spun by an executor of its own (``GroundingNode``); its response reaches
+    the waiting coroutine through ``lang2ltl2_ros.asyncio_bridge``, never by polling.
     """
 
     #: Sends of one request after its servers changed, before the step fails.
@@ -152,16 +165,15 @@ class ModuleService:
         client: Client,
         step: str,
         timeout_s: float,
-        callback_group: CallbackGroup,
         check_period_s: float = 0.5,
     ) -> None:
         self._node = node
         self._client = client
         self._step = step
         self._timeout_s = timeout_s
-        self._callback_group = callback_group
         self._check_period_s = min(check_period_s, timeout_s)
-        self._request_topic = f"rq{node.resolve_service_name(client.srv_name)}Request"
+        self._served = node.resolve_service_name(client.srv_name)
+        self._request_topic = f"rq{self._served}Request"
 
     def _servers(self) -> frozenset[tuple[int, ...]]:
         """Return the GIDs of the servers reading this service's requests (empty: unknown)."""
@@ -172,60 +184,59 @@ class ModuleService:
             return frozenset()
         return frozenset(tuple(info.endpoint_gid) for info in infos)
 
+    def _why_unanswered(self, servers: frozenset, deadline: float, sent_at: float,
+                        settles: bool) -> str:
+        """Why a pending request must stop waiting ("gone", "timeout", "replaced"), or ""."""
+        now = time.monotonic()
+        if not self._client.service_is_ready():
+            return "gone"
+        if now >= deadline:
+            return "timeout"
+        if servers and self._servers() not in (servers, frozenset()):
+            return "replaced"
+        if settles and now - sent_at >= self.RESEND_SETTLE_S:
+            return "replaced"  # sent again, still unanswered: once more
+        return ""
+
     async def call(self, request: Any) -> Any:
         """Return the module node's successful response to ``request``."""
         client = self._client
         if not client.service_is_ready():
-            served = self._node.resolve_service_name(client.srv_name)
             raise StepError(
-                f"the {self._step} node is not running (service {served} has no server); "
-                "start the whole graph with 'make up'")
+                f"the {self._step} node is not running (service {self._served} has no "
+                "server); start the whole graph with 'make up'")
+        loop = asyncio.get_running_loop()
         deadline = time.monotonic() + self._timeout_s
+        why = ""
         for resends_left in range(self.RESENDS, -1, -1):
             servers = self._servers()
             future = client.call_async(request)
+            answer = asyncio_future(future, loop)
             sent_at = time.monotonic()
             # A request sent again, with sends left, is sent once more if it goes unanswered.
             settles = self.RESENDS > resends_left > 0
-            why: list[str] = []
-
-            def check(future: Any = future, servers: frozenset = servers,
-                      why: list[str] = why, sent_at: float = sent_at,
-                      settles: bool = settles) -> None:
-                if future.done():
-                    return
-                now = time.monotonic()
-                if not client.service_is_ready():
-                    why.append("gone")
-                    future.cancel()
-                elif now >= deadline:
-                    why.append("timeout")
-                    future.cancel()
-                elif servers and self._servers() not in (servers, frozenset()):
-                    why.append("replaced")
-                    future.cancel()
-                elif settles and now - sent_at >= self.RESEND_SETTLE_S:
-                    why.append("replaced")  # sent again, still unanswered: once more
-                    future.cancel()
-
-            timer = self._node.create_timer(
-                self._check_period_s, check, callback_group=self._callback_group)
-            try:
-                response = await future
-            finally:
-                timer.cancel()
-                self._node.destroy_timer(timer)
-            if not (why and why[0] == "replaced" and resends_left):
+            why = ""
+            while not why:
+                wait_s = max(0.0, min(self._check_period_s, deadline - time.monotonic()))
+                done, _ = await asyncio.wait({answer}, timeout=wait_s)
+                if done:
+                    break
+                why = self._why_unanswered(servers, deadline, sent_at, settles)
+            if not why:
+                break
+            future.cancel()  # its done callback drops the pending request from the client
+            if why != "replaced" or not resends_left:
                 break
             self._node.get_logger().warning(
                 f"the {self._step} node's server changed while answering (restarted?); "
                 "sending the request again")
-        if why and why[0] in ("gone", "replaced"):
+        if why in ("gone", "replaced"):
             raise StepError(
                 f"the {self._step} node stopped while answering (its service "
-                f"{self._node.resolve_service_name(client.srv_name)} lost its server); "
-                "send the command again once the node is back")
-        if future.cancelled() or response is None:
+                f"{self._served} lost its server); send the command again once the node is "
+                "back")
+        response = None if why or answer.cancelled() else answer.result()
+        if response is None:
             raise StepError(
                 f"the {self._step} node did not answer within {self._timeout_s:.0f} s; "
                 "check its log, or raise the service_timeout_s parameter")
@@ -280,21 +291,24 @@ class GroundingNode(Node):
     def __init__(self, **node_options: Any) -> None:
         super().__init__("grounding", **node_options)
         self.config = declare_config(self, GroundingConfig)
-        self._clients_group = ReentrantCallbackGroup()
         self._requests_group = ReentrantCallbackGroup()
         self._state_group = MutuallyExclusiveCallbackGroup()
-        self._srer = self.create_client(
-            RecognizeSpatialReferences, self.config.srer_service,
-            callback_group=self._clients_group)
-        self._lt = self.create_client(
-            TranslateLifted, self.config.lt_service, callback_group=self._clients_group)
-        self._reg = self.create_client(
-            GroundReferringExpressions, self.config.reg_service,
-            callback_group=self._clients_group)
-        self._spg = self.create_client(
-            GroundSpatialPredicate, self.config.spg_service, callback_group=self._clients_group)
+        # The module services' clients and the pose stream live on a hidden node spun by a
+        # single-threaded executor in a thread of its own. A MultiThreadedExecutor woken by
+        # each message of a 20 Hz pose stream delayed the module answers of the same process
+        # by up to seconds (p99/p50 of /ground_command 20-36; 2.1 with the pose moved here).
+        self._io_node = Node(
+            IO_NODE, context=self.context, namespace=self.get_namespace(),
+            use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
+        self._srer, self._lt, self._reg, self._spg = (
+            self._io_node.create_client(kind, self.resolve_service_name(name))
+            for kind, name in (
+                (RecognizeSpatialReferences, self.config.srer_service),
+                (TranslateLifted, self.config.lt_service),
+                (GroundReferringExpressions, self.config.reg_service),
+                (GroundSpatialPredicate, self.config.spg_service)))
         steps = ModuleNodeSteps(*(
-            ModuleService(self, client, step, self.config.service_timeout_s, self._clients_group,
+            ModuleService(self, client, step, self.config.service_timeout_s,
                           self.config.server_check_period_s)
             for client, step in (
                 (self._srer, "srer"), (self._lt, "lt"), (self._reg, "reg"), (self._spg, "spg"))
@@ -303,6 +317,13 @@ class GroundingNode(Node):
             recognizer=steps, translator=steps, ranker=steps, grounder=steps.ground_predicate,
             top_k=self.config.top_k, acceptance=self.config.acceptance_policy(),
             ambiguity_margin=self.config.ambiguity_margin)
+        self._background = ExitStack()  # unwound by destroy_node, last in first out
+        self._background.callback(self._io_node.destroy_node)
+        io_executor = SingleThreadedExecutor(context=self.context)
+        io_executor.add_node(self._io_node)
+        self._background.enter_context(spinning(io_executor))
+        self._loop = EventLoopThread("grounding")
+        self._background.callback(self._loop.close)
         self._robot_xy = (0.0, 0.0)
         self._map_name = ""
         self._symbol_names: tuple[str, ...] = ()
@@ -312,9 +333,8 @@ class GroundingNode(Node):
         self._commands_group = MutuallyExclusiveCallbackGroup()
         self.create_subscription(
             SemanticMapMsg, MAP_TOPIC, self._on_map, MAP_QOS, callback_group=self._state_group)
-        self.create_subscription(
-            PoseStamped, ROBOT_POSE_TOPIC, self._on_pose, POSE_QOS,
-            callback_group=self._state_group)
+        self._io_node.create_subscription(
+            PoseStamped, self.resolve_topic_name(ROBOT_POSE_TOPIC), self._on_pose, POSE_QOS)
         self._publisher = self.create_publisher(GroundedLTL, GROUNDED_LTL_TOPIC, STREAM_QOS)
         commands = self.create_subscription(
             String, NL_COMMAND_TOPIC, self._on_command, STREAM_QOS,
@@ -336,7 +356,13 @@ class GroundingNode(Node):
     async def _on_ground_command(
         self, request: GroundCommand.Request, response: GroundCommand.Response
     ) -> GroundCommand.Response:
-        message = await self.ground(request.command)
+        executor = self.executor
+        try:
+            if executor is None:  # not spun: nothing could take the answer
+                raise RuntimeError("not spun")
+            message = await self._loop.result_for_rclpy(self.ground(request.command), executor)
+        except (asyncio.CancelledError, RuntimeError):
+            message = self._failure(request.command, STOPPED_WHILE_GROUNDING)
         response.success = message.success
         response.error = message.error
         response.result = message
@@ -344,26 +370,22 @@ class GroundingNode(Node):
 
     def _on_command(self, message: String) -> None:
         # Mutually exclusive and quick: commands are numbered in the order they were taken;
-        # the grounding itself runs as a task, so commands are grounded side by side.
+        # the grounding itself runs on the loop, so commands are grounded side by side.
         with self._sequence_lock:
             self._last_sequence += 1
             sequence = self._last_sequence
-        executor = self.executor
-        if executor is None:  # not spun by an executor: nothing could answer it later
-            self._publish_result(self._failure(
-                message.data, "the grounding node is not being spun; restart it"), sequence)
-            return
-        executor.create_task(self._ground_command_message, message.data, sequence)
+        try:
+            self._loop.submit(self._ground_command_message(message.data, sequence))
+        except RuntimeError:  # the node is being destroyed
+            self._publish_result(self._failure(message.data, STOPPED_WHILE_GROUNDING), sequence)
 
     async def _ground_command_message(self, command: str, sequence: int) -> None:
         result: GroundedLTL | None = None
         try:
             result = await self.ground(command)  # never raises
         finally:
-            if result is None:  # the task was torn down mid-way (node shutting down)
-                result = self._failure(
-                    command, "the grounding node stopped while grounding this command; "
-                             "send it again once the node is back")
+            if result is None:  # cancelled mid-way (the node is being destroyed)
+                result = self._failure(command, STOPPED_WHILE_GROUNDING)
             self._publish_result(result, sequence)
 
     @property
@@ -389,6 +411,11 @@ class GroundingNode(Node):
     def _failure(self, command: str, error: str) -> GroundedLTL:
         return grounded_ltl_msg(None, command=command, error=error,
                                 stamp=self.get_clock().now().to_msg())
+
+    def destroy_node(self) -> None:
+        """Stop the loop (pending groundings end in a published failure), then the clients."""
+        self._background.close()
+        super().destroy_node()
 
     async def ground(self, command: str) -> GroundedLTL:
         """Ground one command through the module nodes; never raises."""
