@@ -192,9 +192,11 @@ class Client:
     def __init__(self, name: str) -> None:
         import rclpy
         from lang2ltl2_msgs.srv import GroundCommand
+        from lang2ltl2_ros.spinning import spin_until_done
         from rclpy.executors import SingleThreadedExecutor
 
         self._rclpy = rclpy
+        self._spin_until_done = spin_until_done  # not rclpy's spin_until_future_complete
         self._type = GroundCommand
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
@@ -213,7 +215,7 @@ class Client:
         request = self._type.Request(command=command)
         start = time.perf_counter()
         future = self.client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=CALL_TIMEOUT_S)
+        self._spin_until_done(self.executor, future, CALL_TIMEOUT_S)
         elapsed = 1000 * (time.perf_counter() - start)
         response = future.result()
         if response is None:

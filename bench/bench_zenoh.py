@@ -67,17 +67,21 @@ def main(argv: list[str] | None = None) -> int:
 def _measure(endpoint: str, repeats: int) -> int:
     import rclpy
     from lang2ltl2_msgs.srv import GroundCommand
+    from lang2ltl2_ros.spinning import spin_until_done
     from lang2ltl2_zenoh.client import GroundingClient
+    from rclpy.executors import SingleThreadedExecutor
 
     rclpy.init()
     node = rclpy.create_node("bench_zenoh")
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     client = node.create_client(GroundCommand, "ground_command")
     assert client.wait_for_service(timeout_sec=60)
 
     def over_dds(command: str) -> float:
         started = time.perf_counter()
         future = client.call_async(GroundCommand.Request(command=command))
-        rclpy.spin_until_future_complete(node, future, timeout_sec=60)
+        spin_until_done(executor, future, 60)
         assert future.result() is not None, "no DDS answer"
         return (time.perf_counter() - started) * 1000
 

@@ -80,6 +80,7 @@ def _client(index: int, calls: int, commands: list[str], service: str, call_time
     """One client process: wait for the service, then its calls; put what it saw on ``results``."""
     import rclpy
     from lang2ltl2_msgs.srv import GroundCommand
+    from lang2ltl2_ros.spinning import spin_until_done
     from rclpy.executors import SingleThreadedExecutor
 
     seen = SoakResult()
@@ -98,7 +99,7 @@ def _client(index: int, calls: int, commands: list[str], service: str, call_time
         for _ in range(WARM_UP_TRIES):
             warm_up = GroundCommand.Request(command=commands[index % len(commands)])
             future = client.call_async(warm_up)
-            executor.spin_until_future_complete(future, timeout_sec=WARM_UP_TIMEOUT_S)
+            spin_until_done(executor, future, WARM_UP_TIMEOUT_S)
             if future.done():
                 break
             future.cancel()
@@ -111,7 +112,7 @@ def _client(index: int, calls: int, commands: list[str], service: str, call_time
             command = commands[(index + call) % len(commands)]
             began = time.perf_counter()
             future = client.call_async(GroundCommand.Request(command=command))
-            executor.spin_until_future_complete(future, timeout_sec=call_timeout_s)
+            spin_until_done(executor, future, call_timeout_s)
             elapsed_ms = 1000 * (time.perf_counter() - began)
             response = future.result() if future.done() else None
             seen.calls += 1

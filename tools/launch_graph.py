@@ -242,7 +242,12 @@ def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
 
     started = time.monotonic()
     rclpy.init()
+    from lang2ltl2_ros.spinning import spin_until_done
+    from rclpy.executors import SingleThreadedExecutor
+
     probe = rclpy.create_node("launch_graph_readiness")
+    probe_executor = SingleThreadedExecutor()
+    probe_executor.add_node(probe)
     try:
         def alive_or_exit() -> None:
             if respawn:
@@ -264,7 +269,7 @@ def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
                 # A request sent just as a (restarted) server is discovered can be lost
                 # without a trace: ask again every PROBE_ATTEMPT_S instead of waiting it out.
                 future = client.call_async(request)
-                rclpy.spin_until_future_complete(probe, future, timeout_sec=PROBE_ATTEMPT_S)
+                spin_until_done(probe_executor, future, PROBE_ATTEMPT_S)
                 alive_or_exit()
                 response = future.result() if future.done() else None
                 if response is not None:

@@ -14,6 +14,7 @@ from lang2ltl2_grounding.conversions import candidate_list_to_msg, predicate_to_
 from lang2ltl2_grounding.core.embeddings import EmbeddingCache
 from lang2ltl2_grounding.core.pipeline import GroundingPipeline
 from lang2ltl2_grounding.core.reg import LandmarkRanker
+from lang2ltl2_grounding.core.relations import RELATION_PHRASES
 from lang2ltl2_grounding.core.spg import SpatialPredicateGrounder
 from lang2ltl2_grounding.core.types import LiftedCommand, SpatialPredicate, Translation
 from lang2ltl2_grounding.nodes import spg_node
@@ -77,7 +78,9 @@ def test_node_and_in_process_paths_agree(
                 time.sleep(0.05)
             assert node.grounder is not None, "the spg node did not receive the latched map"
             assert node.ranker is not None and node.ranker.cache_hit is True
-            assert node_embedder.calls == []  # a cache hit: no landmark embedded again
+            # A cache hit: no landmark embedded again; the only batch the node may embed is
+            # the relation phrasings, ahead of the first command (RelationResolver.prepare).
+            assert set(node_embedder.calls) <= {len(RELATION_PHRASES)}, node_embedder.calls
 
             # What the grounding node sends: REG's top 10 of the figure and of the ground.
             request = GroundSpatialPredicate.Request(

@@ -15,6 +15,12 @@ executor down (which waits for callbacks still running on a MultiThreadedExecuto
     with spinning(executor):
         ...  # call services, wait for messages
     node.destroy_node()  # the executor is idle and shut down here
+
+:func:`spin_until_done` is the project's replacement for rclpy's
+``spin_until_future_complete``, which in rclpy 7.1.6 leaves about 36 objects behind at every
+call and gets slower with each: a client making 2,000 calls to a server that answers at once
+went from 12 to 107 ms of CPU per call, while a loop of ``spin_once`` steps stays at 0.4 ms
+(``python bench/bench_service_clients.py --clients 1 --calls 2000 --spin rclpy|steps``).
 """
 
 from __future__ import annotations
@@ -25,7 +31,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["SpinThreadError", "spin_until_shutdown", "spinning"]
+__all__ = ["SpinThreadError", "spin_until_done", "spin_until_shutdown", "spinning"]
 
 #: How long one ``spin_once`` waits for work: how soon the loop notices it should stop.
 SPIN_STEP_S = 0.05
@@ -114,3 +120,19 @@ def spin_until_shutdown(node: Any, executor: Any | None = None) -> None:
             executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def spin_until_done(executor: Any, future: Any, timeout_s: float | None = None,
+                    step_s: float = SPIN_STEP_S) -> bool:
+    """Spin ``executor`` until ``future`` is done or ``timeout_s`` has passed; return whether done.
+
+    Spins in ``spin_once`` steps of at most ``step_s`` (see the module's docstring for why not
+    ``spin_until_future_complete``). ``timeout_s`` None: no limit.
+    """
+    deadline = None if timeout_s is None else time.monotonic() + timeout_s
+    while not future.done():
+        remaining = step_s if deadline is None else deadline - time.monotonic()
+        if remaining <= 0:
+            return False
+        executor.spin_once(timeout_sec=min(step_s, remaining))
+    return True

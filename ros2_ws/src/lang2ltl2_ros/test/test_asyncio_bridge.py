@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import os
 import threading
 import time
 from collections.abc import Iterator
@@ -14,17 +13,9 @@ rclpy = pytest.importorskip("rclpy")
 
 from lang2ltl2_msgs.srv import GroundCommand  # noqa: E402
 from lang2ltl2_ros.asyncio_bridge import EventLoopThread, asyncio_future  # noqa: E402
-from lang2ltl2_ros.spinning import spinning  # noqa: E402
+from lang2ltl2_ros.spinning import spin_until_done, spinning  # noqa: E402
 from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor  # noqa: E402
 from rclpy.task import Future  # noqa: E402
-
-
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 @pytest.fixture()
@@ -118,7 +109,7 @@ def test_result_for_rclpy_resumes_a_callback_with_no_other_wake_up(
         for value in range(10):
             began = time.monotonic()
             future = client.call_async(GroundCommand.Request(command=f"cafe {value}"))
-            caller_executor.spin_until_future_complete(future, timeout_sec=5.0)
+            spin_until_done(caller_executor, future, 5.0)
             assert future.done(), f"call {value} not answered within 5 s"
             assert future.result().error == f"CAFE {value}"
             assert time.monotonic() - began < 1.0, f"call {value} waited for the spin timeout"

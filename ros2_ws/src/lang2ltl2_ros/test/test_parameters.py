@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import pytest
@@ -23,14 +21,6 @@ class ExampleConfig:
     speed_mps: float = field(default=20.0, metadata=describe("walking speed"))
     top_k: int = field(default=10, metadata=describe("candidates kept"))
     explain: bool = field(default=True, metadata=describe("explain refusals"))
-
-
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def make_node(context: rclpy.context.Context, overrides: list[Parameter] | None = None):

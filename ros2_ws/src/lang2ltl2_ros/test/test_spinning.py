@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import gc
-import os
 import threading
 import time
-from collections.abc import Iterator
 
 import pytest
 
@@ -14,14 +12,6 @@ rclpy = pytest.importorskip("rclpy")
 
 from lang2ltl2_ros.spinning import SpinThreadError, spinning  # noqa: E402
 from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor  # noqa: E402
-
-
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _spin_threads() -> list[threading.Thread]:

@@ -222,6 +222,13 @@ class LandmarkRanker:
                                      "map_name": self.map_name, "landmarks": len(self.landmarks)})
         return views
 
+    def prepare(self) -> None:
+        """Load the embedder's model now (one phrase embedded), not at a command's phrase.
+
+        A node calls this when its map arrives, so no command pays for the model's loading.
+        """
+        self.embedder.embed(["a landmark"])
+
     def similarities(self, expression: str) -> np.ndarray:
         """Return the cosine similarity of ``expression`` to every landmark, in map order."""
         if not self.landmarks:

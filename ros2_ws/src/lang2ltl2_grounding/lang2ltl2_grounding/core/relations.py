@@ -280,6 +280,14 @@ class RelationResolver:
         self._phrases = sorted(RELATION_PHRASES)
         self._phrase_vectors: np.ndarray | None = None
 
+    def prepare(self) -> None:
+        """Embed the known phrasings now (loading the embedder's model), not at a command's.
+
+        A node calls this when its map arrives, so the first unknown phrase pays nothing.
+        """
+        if self._embedder is not None and self._phrase_vectors is None:
+            self._phrase_vectors = self._embedder.embed(self._phrases)
+
     def resolve(self, phrase: str, grounds: int | None = None) -> str:
         """Return the canonical relation name for ``phrase``.
 
@@ -298,8 +306,8 @@ class RelationResolver:
             raise SpatialRelationError(
                 f"unknown spatial relation {phrase!r}; use one of: {', '.join(RELATIONS)}"
             )
-        if self._phrase_vectors is None:
-            self._phrase_vectors = self._embedder.embed(self._phrases)
+        self.prepare()
+        assert self._phrase_vectors is not None
         similarities = self._phrase_vectors @ self._embedder.embed([text])[0]
         # Sentence embeddings barely tell "left" from "right": a shared direction word counts.
         words = set(re.findall(r"[a-z]+", text))

@@ -81,6 +81,12 @@ class RegNode(Node):
         self.get_logger().info(
             f"map {semantic_map.name!r}: {len(semantic_map.landmarks)} landmarks embedded"
             f"{source}")
+        try:  # load the phrase embedder now: no command pays for it
+            self.ranker.prepare()
+        except Exception as error:  # noqa: BLE001 - e.g. a remote embedder that is down
+            self.get_logger().warning(
+                f"the embedder could not be loaded ahead of the first command ({error}); it "
+                "is loaded again when a command needs it")
 
     def _on_ground(
         self,

@@ -111,6 +111,12 @@ class SpgNode(Node):
                 self.ranker.cache_hit, ", landmarks embedded")
         self.get_logger().info(
             f"map {semantic_map.name!r}: {len(semantic_map.landmarks)} landmarks{source}")
+        try:  # embed the relation phrasings now: the first unknown phrase pays nothing
+            self.grounder.resolver.prepare()
+        except Exception as error:  # noqa: BLE001 - e.g. a remote embedder that is down
+            self.get_logger().warning(
+                f"the relation phrasings could not be embedded ahead of the first command "
+                f"({error}); they are embedded when a command needs them")
 
     def _on_ground(
         self,
