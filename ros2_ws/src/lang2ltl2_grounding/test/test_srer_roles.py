@@ -38,6 +38,28 @@ def test_a_relation_without_ground_names_its_landmark_directly() -> None:
     assert found.relation == () and found.figure == (0, 3)
 
 
+def test_a_temporal_connective_is_never_a_relation_word() -> None:
+    tokens = ["visit", "X", "before", "Y"]
+    scores = np.full((4, len(ROLE_TAGS)), -5.0)
+    for position, tag in enumerate(["O", "B-F", "I-R", "I-G"]):  # the tagger's preference
+        scores[position, ROLE_TAGS.index(tag)] = -0.1
+    assert [ROLE_TAGS[t] for t in decode_tags(scores)] == ["O", "B-F", "I-R", "I-G"]
+    tags = [ROLE_TAGS[t] for t in decode_tags(scores, tokens=tokens)]
+    assert tags[2] not in ("B-R", "I-R")
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, tokens=["visit", "X", "beside", "Y"])
+            ] == ["O", "B-F", "I-R", "I-G"]  # other words are left as the tagger reads them
+
+
+@pytest.mark.parametrize("command", [
+    "go to Medex Beauty Clinic, but do not visit Saksalaisten sotilaiden hauta before Medex "
+    "Beauty Clinic",
+    "visit Kappeli Ravintola after Fazer Cafe Kluuvikatu and then go home to Teurastamo",
+])
+def test_recognizer_reads_before_and_after_as_time(command: str) -> None:
+    lifted = EmbeddedSpatialReferenceRecognizer().recognize(command)
+    assert all(not predicate.relation for predicate in lifted.predicates), lifted.predicates
+
+
 def test_decoding_keeps_to_allowed_transitions() -> None:
     rng = np.random.default_rng(0)
     for _ in range(50):

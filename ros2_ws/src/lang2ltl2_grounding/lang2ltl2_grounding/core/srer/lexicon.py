@@ -21,7 +21,7 @@ def _build() -> dict[str, str]:
                          "to the {s}hand side of", "{s}hand side of", "on your {s} of",
                          "{s}ward of", "to the {s}"):
             phrases[template.format(s=side)] = f"{side} of"
-    for phrase in ("before", "in front", "out in front of", "on the front side of",
+    for phrase in ("in front", "out in front of", "on the front side of",
                    "at the front side of", "in the front side of", "to the front of",
                    "on the front of", "up front of"):
         phrases[phrase] = "in front of"

@@ -62,6 +62,13 @@ _FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
 _ROLE = [tag[2:] or "O" for tag in ROLE_TAGS]
 #: Tags a landmark name's token never gets (gazetteer.IN_NAME): relation and filler words.
 _NOT_IN_NAME = np.array([tag[2:] in ("R", "X") for tag in ROLE_TAGS])
+#: The relation tags.
+_RELATION = np.array([tag[2:] == "R" for tag in ROLE_TAGS])
+#: Temporal connectives of the lifted command's grammar: never words of a spatial relation.
+#: "do not visit the Kiosk before the Bakery" orders two visits; read as a relation ("before"
+#: as "in front of") it became one place in front of another. "in front of" says the spatial
+#: sense.
+TEMPORAL_WORDS = frozenset({"before", "after", "until", "then"})
 #: Inside a landmark name (gazetteer.CONTINUE): the next token keeps the previous one's role run.
 ALLOWED_CONTINUE = ALLOWED & np.array(
     [[_ROLE[a] == _ROLE[b] and not ROLE_TAGS[b].startswith("B-") for b in range(len(ROLE_TAGS))]
@@ -86,18 +93,25 @@ _ARTICLES = ("the ", "a ", "an ")
 
 
 def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
-                name_roles: np.ndarray | None = None) -> list[int]:
+                name_roles: np.ndarray | None = None,
+                tokens: Sequence[str] | None = None) -> list[int]:
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
     From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
     CONTINUE / BREAK) narrows the transitions into a token inside a landmark name or right
     after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
-    a name's tokens, and for NAMED ones ``O`` too. A sequence of figures and ``O`` always
-    remains, so a best sequence always exists.
+    a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
+    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag. A sequence of figures and
+    ``O`` always remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
     if length == 0:
         return []
+    temporal = [index for index, token in enumerate(tokens or ())
+                if token.lower() in TEMPORAL_WORDS]
+    if temporal:
+        log_probabilities = log_probabilities.copy()
+        log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
     if name_roles is not None and name_roles.any():
         log_probabilities = log_probabilities.copy()
         inside = name_roles >= 1

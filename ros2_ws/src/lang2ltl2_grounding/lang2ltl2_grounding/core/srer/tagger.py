@@ -195,7 +195,7 @@ class SpanTagger:
             scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
         constraints = names or [None] * len(sentences)
         return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)],
-                                              *(constraints[row] or (None, None)))]
+                                              *(constraints[row] or (None, None)), tokens)]
                 for row, tokens in enumerate(sentences)]
 
     def predict_expressions(self, sentences: Sequence[Sequence[str]],
