@@ -50,6 +50,19 @@ def test_a_temporal_connective_is_never_a_relation_word() -> None:
             ] == ["O", "B-F", "I-R", "I-G"]  # other words are left as the tagger reads them
 
 
+def test_a_figure_or_ground_never_ends_on_an_article_or_conjunction() -> None:
+    tokens = ["shop", "by", "Pentik", "and", "point"]
+    scores = np.full((5, len(ROLE_TAGS)), -5.0)
+    for position, tag in enumerate(["B-F", "I-R", "I-G", "I-G", "B-F"]):  # "Pentik and" | point
+        scores[position, ROLE_TAGS.index(tag)] = -0.1
+    assert [ROLE_TAGS[t] for t in decode_tags(scores)][3] == "I-G"
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, tokens=tokens)] == [
+        "B-F", "I-R", "I-G", "O", "B-F"]
+    ends = np.full((2, len(ROLE_TAGS)), -5.0)  # "... the" at the end of the command
+    ends[0, ROLE_TAGS.index("B-F")] = ends[1, ROLE_TAGS.index("I-F")] = -0.1
+    assert [ROLE_TAGS[t] for t in decode_tags(ends, tokens=["cafe", "the"])][1] == "O"
+
+
 @pytest.mark.parametrize("command", [
     "go to Medex Beauty Clinic, but do not visit Saksalaisten sotilaiden hauta before Medex "
     "Beauty Clinic",

@@ -69,6 +69,14 @@ _RELATION = np.array([tag[2:] == "R" for tag in ROLE_TAGS])
 #: as "in front of") it became one place in front of another. "in front of" says the spatial
 #: sense.
 TEMPORAL_WORDS = frozenset({"before", "after", "until", "then"})
+#: Words a noun phrase never ends with: a figure or a ground never stops on one ("the frame
+#: shop down by Pentik and ...", "north of O'Malleys the ...").
+DANGLING_WORDS = frozenset({"the", "a", "an", "and", "or", "of"})
+_FIGURE_OR_GROUND = np.array([_ROLE[index] in ("F", "G") for index in range(len(ROLE_TAGS))])
+#: After a token that may not end its figure or ground run: that run goes on.
+ALLOWED_AFTER_DANGLING = ALLOWED & np.array(
+    [[not _FIGURE_OR_GROUND[a] or ROLE_TAGS[b] == f"I-{_ROLE[a]}"
+      for b in range(len(ROLE_TAGS))] for a in range(len(ROLE_TAGS))])
 #: Inside a landmark name (gazetteer.CONTINUE): the next token keeps the previous one's role run.
 ALLOWED_CONTINUE = ALLOWED & np.array(
     [[_ROLE[a] == _ROLE[b] and not ROLE_TAGS[b].startswith("B-") for b in range(len(ROLE_TAGS))]
@@ -101,14 +109,19 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     CONTINUE / BREAK) narrows the transitions into a token inside a landmark name or right
     after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
     a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
-    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag. A sequence of figures and
+    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, and a figure or ground run
+    never ends on a :data:`DANGLING_WORDS` word outside a name. A sequence of figures and
     ``O`` always remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
     if length == 0:
         return []
-    temporal = [index for index, token in enumerate(tokens or ())
-                if token.lower() in TEMPORAL_WORDS]
+    words = [token.lower() for token in tokens] if tokens is not None else []
+    outside_names = (np.ones(len(words), dtype=bool) if name_roles is None
+                     else name_roles[:len(words)] == 0)
+    dangling = [bool(word in DANGLING_WORDS and outside_names[index])
+                for index, word in enumerate(words)] + [False] * (length - len(words))
+    temporal = [index for index, word in enumerate(words) if word in TEMPORAL_WORDS]
     if temporal:
         log_probabilities = log_probabilities.copy()
         log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
@@ -122,10 +135,12 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
         allowed = ALLOWED if links is None else transitions[int(links[position])]
+        if dangling[position - 1]:
+            allowed = allowed & ALLOWED_AFTER_DANGLING
         candidates = np.where(allowed, best[:, None], -np.inf)
         back[position] = np.argmax(candidates, axis=0)
         best = candidates.max(axis=0) + log_probabilities[position]
-    best = np.where(_LAST, best, -np.inf)
+    best = np.where(_LAST & ~(_FIGURE_OR_GROUND & dangling[-1]), best, -np.inf)
     tags = [int(np.argmax(best))]
     for position in range(length - 1, 0, -1):
         tags.append(int(back[position, tags[-1]]))
