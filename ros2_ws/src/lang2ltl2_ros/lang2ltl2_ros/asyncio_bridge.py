@@ -89,7 +89,11 @@ class EventLoopThread:
                 await asyncio.sleep(delay_s)
                 delay_s = min(2 * delay_s, 0.05)
 
-        self.submit(run())
+        try:
+            self.submit(run())
+        except RuntimeError:  # closed: the coroutine never runs
+            coroutine.close()
+            raise
         try:
             return await done
         finally:

@@ -19,8 +19,8 @@ for an unrelated wake-up: the cause of the graph's former second-long latency ta
 which wakes the node's executor until that callback has resumed.
 
 The latest command wins: ``nl_command`` messages are numbered in arrival order (from 1; the
-subscription's callback is mutually exclusive and only numbers the command and starts its
-grounding as a task, so commands are numbered in the order they were taken). Each is answered
+subscription's callback is mutually exclusive and only numbers the command and hands its
+grounding to the loop, so commands are numbered in the order they were taken). Each is answered
 on ``grounded_ltl`` with its ``sequence``; a result whose command was overtaken by a newer one
 before it was answered is published with ``superseded`` true and success false, and the
 planner and the base never execute it. Every command ends in a published result or failure:
