@@ -121,8 +121,9 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
                      else name_roles[:len(words)] == 0)
     dangling = [bool(word in DANGLING_WORDS and outside_names[index])
                 for index, word in enumerate(words)] + [False] * (length - len(words))
-    temporal = [index for index, word in enumerate(words) if word in TEMPORAL_WORDS]
-    if temporal:
+    temporal = np.array([index for index, word in enumerate(words) if word in TEMPORAL_WORDS],
+                        dtype=np.int64)
+    if temporal.size:
         log_probabilities = log_probabilities.copy()
         log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
     if name_roles is not None and name_roles.any():

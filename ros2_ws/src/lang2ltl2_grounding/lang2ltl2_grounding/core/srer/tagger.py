@@ -194,9 +194,12 @@ class SpanTagger:
         with torch.no_grad():
             scores = torch.log_softmax(self.network(*self.encode(sentences)), dim=-1).numpy()
         constraints = names or [None] * len(sentences)
-        return [[TAGS[t] for t in decode_tags(scores[row, : len(tokens)],
-                                              *(constraints[row] or (None, None)), tokens)]
-                for row, tokens in enumerate(sentences)]
+        tagged = []
+        for row, tokens in enumerate(sentences):
+            links, name_roles = constraints[row] or (None, None)
+            tags = decode_tags(scores[row, : len(tokens)], links, name_roles, tokens)
+            tagged.append([TAGS[t] for t in tags])
+        return tagged
 
     def predict_expressions(self, sentences: Sequence[Sequence[str]],
                             names: Sequence[tuple[np.ndarray, np.ndarray] | None] | None = None
