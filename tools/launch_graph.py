@@ -292,6 +292,7 @@ def wait_ready(nodes: list[NodeProcess], timeout_s: float, namespace: str = "",
             time.sleep(0.2)
         call(GroundCommand, f"{namespace}/ground_command", GroundCommand.Request(command=""))
     finally:
+        probe_executor.shutdown()
         probe.destroy_node()
         rclpy.try_shutdown()
     return time.monotonic() - started

@@ -123,11 +123,13 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
                 for index, word in enumerate(words)] + [False] * (length - len(words))
     temporal = np.array([index for index, word in enumerate(words) if word in TEMPORAL_WORDS],
                         dtype=np.int64)
+    named = name_roles is not None and bool(name_roles.any())
+    if temporal.size or named:
+        log_probabilities = log_probabilities.copy()  # the caller's scores stay as they are
     if temporal.size:
-        log_probabilities = log_probabilities.copy()
         log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
-    if name_roles is not None and name_roles.any():
-        log_probabilities = log_probabilities.copy()
+    if named:
+        assert name_roles is not None
         inside = name_roles >= 1
         log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
         log_probabilities[name_roles == 2, _INDEX["O"]] = -np.inf
