@@ -2,8 +2,9 @@
 
 1,700 landmarks on a 2 km square: 25 hotels, 50 pubs, 200 restaurants and shops of other
 kinds, and one restaurant "Brasserie Le Havre" at (500, 500) with, within 60 m of it, only a
-hotel 21 m east (the hotel REG ranks last of the 25 for "the hotel"), a bakery 10 m east and
-a pub 20 m west.
+hotel 21 m east (the hotel REG ranks last of the 25 for "the hotel": its long name scores
+lowest in the description views, and in the kind view, where every hotel is "a hotel", the
+tie goes to the smaller id), a bakery 10 m east and a pub 20 m west.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ KEYWORDS = ("hotel", "pub", "restaurant", "bakery", "brasserie", "shop")
 STOPWORDS = frozenset({"the", "a", "an", "called", "of", "amenity", "tourism", "shop", "name"})
 NOISE_DIMENSIONS = 16
 BRASSERIE = (500.0, 500.0)
-TARGET_HOTEL = "hotel_aurora_borealis_kamppi_grand_seaside_palace"
+TARGET_HOTEL = "hotel_zeta_borealis_kamppi_grand_seaside_palace"
 BAKERY = "bakery_ita"
 PUB_WEST = "pub_lansi"
 
@@ -83,7 +84,7 @@ def helsinki_like_map() -> SemanticMap:
     landmarks += [
         Landmark("brasserie_le_havre", "Brasserie Le Havre", {"amenity": "restaurant"},
                  *BRASSERIE, "w0"),
-        Landmark(TARGET_HOTEL, "Hotel Aurora Borealis Kamppi Grand Seaside Palace",
+        Landmark(TARGET_HOTEL, "Hotel Zeta Borealis Kamppi Grand Seaside Palace",
                  {"tourism": "hotel"}, BRASSERIE[0] + 21.0, BRASSERIE[1], "w0"),
         Landmark(BAKERY, "Bakery Ita", {"shop": "bakery"}, BRASSERIE[0] + 10.0, BRASSERIE[1],
                  "w0"),

@@ -80,6 +80,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--handwritten", action="store_true",
                         help="also score lang2ltl2_eval/spatial/data/handwritten/*.jsonl, "
                              "reported apart")
+    parser.add_argument("--handwritten-dir", type=Path, default=None, metavar="DIR",
+                        help="score the hand-written files of DIR instead (implies "
+                             "--handwritten); the development set, written apart from the "
+                             "test set by other authors for other maps, is "
+                             "lang2ltl2_eval/spatial/data/handwritten_dev")
     parser.add_argument("--ablation", action=argparse.BooleanOptionalAction, default=None,
                         help="re-run REG and the full system per landmark-text variant "
                              "(default: on, off with --limit)")
@@ -123,7 +128,9 @@ def _command_line(args: argparse.Namespace) -> str:
         words += ["--first-seed", str(args.first_seed)]
     if args.limit is not None:
         words += ["--limit", str(args.limit)]
-    if args.handwritten:
+    if args.handwritten_dir is not None:
+        words += ["--handwritten-dir", str(args.handwritten_dir)]
+    elif args.handwritten:
         words.append("--handwritten")
     if args.no_spatial_search:
         words.append("--no-spatial-search")
@@ -159,7 +166,8 @@ def _run(args: argparse.Namespace) -> int:
         cities=tuple(args.cities), seeds=args.seeds, first_seed=args.first_seed,
         limit=args.limit, backend=args.backend,
         base_url=args.base_url, model=args.model, embedding_model=args.embedding_model,
-        api_key_env=args.api_key_env, timeout_s=args.timeout_s, handwritten=args.handwritten,
+        api_key_env=args.api_key_env, timeout_s=args.timeout_s,
+        handwritten=args.handwritten or args.handwritten_dir is not None,
         ablation=args.ablation if args.ablation is not None else args.limit is None,
         map_cache=args.map_cache, spatial_search=not args.no_spatial_search,
         gazetteer=not args.no_gazetteer)
@@ -168,7 +176,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"lang2ltl2 eval: {message}", file=sys.stderr)
 
     try:
-        run = run_evaluation(settings, progress=not args.no_progress, log=log)
+        run = run_evaluation(settings, progress=not args.no_progress, log=log,
+                             **({} if args.handwritten_dir is None
+                                else {"handwritten_dir": args.handwritten_dir}))
     except (EvaluationError, GroundingError) as error:
         print(f"lang2ltl2 eval: {error}", file=sys.stderr)
         return 2

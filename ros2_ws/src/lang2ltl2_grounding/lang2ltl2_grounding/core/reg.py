@@ -1,9 +1,13 @@
 """REG, referring expression grounding: rank a map's landmarks for a phrase.
 
-Each landmark is embedded once, from two texts: its map text (:meth:`Landmark.text`: name,
-OSM tags, captions) and a short natural description built from its tags ("a supermarket
-called Jiaho supermarket"). A phrase is embedded and compared with both by cosine similarity;
-a landmark's score is the larger of the two. Landmarks come back best first, the top ``k``.
+Each landmark is embedded once, in up to four views: its map text (:meth:`Landmark.text`:
+name, OSM tags, captions); a short natural description built from its tags and captions ("a
+supermarket called Jiaho supermarket"); the same description without captions (a storefront's
+OCR and colour captions dilute what it is); and its kind alone ("a supermarket",
+:func:`landmark_kind`), which counts only from :data:`KIND_VIEW_GATE` up (a name dilutes a
+kind: "the cafe" and the tea room "Yaya Tea Garden", ``amenity=cafe``, against "Purple Dot
+Cafe", a restaurant). A phrase is embedded and compared with every view by cosine similarity;
+a landmark's score is the largest. Landmarks come back best first, the top ``k``.
 
 Minimum similarity: when even the best landmark scores below ``min_similarity``
 (:data:`DEFAULT_MIN_SIMILARITY`, 0.35 for all-MiniLM-L6-v2), the phrase names nothing on the map
@@ -41,32 +45,49 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_MIN_SIMILARITY",
     "DEFAULT_TOP_K",
+    "KIND_VIEW_GATE",
     "LANDMARK_TEXT_MODES",
     "LandmarkRanker",
     "landmark_description",
+    "landmark_kind",
 ]
 
 #: Below this cosine similarity (all-MiniLM-L6-v2) the best landmark does not match at all.
 DEFAULT_MIN_SIMILARITY = 0.35
+#: The kind view (a landmark's kind alone, "a chinese restaurant") counts only from this
+#: similarity up: short texts score high against any short phrase ("the moon" 0.35 against "a
+#: school", "the library" 0.41 against "a hostel"), while a phrase naming the kind or a near
+#: one scores above it ("the cafe" 0.93 against "a cafe", "the fast food place" 0.62 against
+#: "a restaurant"; all-MiniLM-L6-v2).
+KIND_VIEW_GATE = 0.6
 #: Candidates kept per phrase (the paper's top 10).
 DEFAULT_TOP_K = 10
 #: Which landmark texts are embedded: the map text, the natural description, or both (max).
 LANDMARK_TEXT_MODES: tuple[str, ...] = ("both", "text", "description")
 
-# OSM keys whose value says what kind of place a landmark is, most telling first.
-_KIND_KEYS = ("shop", "amenity", "tourism", "leisure", "historic", "office", "craft", "building")
+# OSM keys whose value says what kind of place a landmark is, most telling first (the
+# primary feature keys of the OpenStreetMap wiki's "Map features"; building last, as most
+# buildings are "yes").
+_KIND_KEYS = ("shop", "amenity", "tourism", "leisure", "healthcare", "historic", "office",
+              "craft", "highway", "railway", "public_transport", "man_made", "aeroway",
+              "waterway", "emergency", "building")
 _GENERIC_VALUES = frozenset({"yes", "no", "true", "1"})
 #: Keys whose values name what is sold or done, not the place: "shop=convenience" is a
 #: convenience shop, "office=company" a company office; the noun is added unless the value
 #: already ends with a word for such a place ("supermarket", "bakery", "department store").
-_KIND_NOUNS = {"shop": "shop", "office": "office"}
+_KIND_NOUNS = {"shop": "shop", "office": "office", "craft": "workshop"}
 #: Amenity values that name a service, with the place they mean.
 _AMENITY_PLACES = {"fast food": "fast food restaurant", "parking": "parking lot"}
+#: ``highway`` values of roads (OSM's road classes): such a landmark is a street.
+_ROAD_CLASSES = frozenset({
+    "motorway", "trunk", "primary", "secondary", "tertiary", "unclassified", "residential",
+    "service", "living street", "pedestrian", "road", "busway",
+})
 _PLACE_WORDS = frozenset({
     "shop", "store", "market", "supermarket", "mall", "bakery", "kiosk", "centre", "center",
     "boutique", "outlet", "pharmacy", "chemist", "hairdresser", "butcher", "florist",
     "optician", "greengrocer", "newsagent", "office", "agency", "agent", "studio", "salon",
-    "parlour", "parlor", "gallery", "dealer", "laundry", "bar",
+    "parlour", "parlor", "gallery", "dealer", "laundry", "bar", "workshop",
 })
 
 
@@ -79,6 +100,38 @@ def _article(words: str) -> str:
     return "an" if words[:1].lower() in "aeiou" and words[:1] else "a"
 
 
+def landmark_kind(landmark: Landmark) -> str:
+    """Return what kind of place a landmark is, from its OSM tags; "" when they do not say.
+
+    ``shop=convenience`` -> "convenience shop"; ``amenity=restaurant, cuisine=chinese`` ->
+    "chinese restaurant"; ``highway=bus_stop`` -> "bus stop"; ``highway=residential`` ->
+    "street"; ``building=college`` -> "college building".
+    """
+    tags = landmark.tags
+    kind = ""
+    for key in _KIND_KEYS:
+        value = tags.get(key, "").strip()
+        if not value or value.lower() in _GENERIC_VALUES:
+            continue
+        kind = _words(value)
+        if key == "amenity":
+            kind = _AMENITY_PLACES.get(kind.lower(), kind)
+        elif key == "highway" and kind.lower() in _ROAD_CLASSES:
+            kind = "street"
+        noun = _KIND_NOUNS.get(key)
+        if noun and kind.split(" ")[-1].lower() not in _PLACE_WORDS:
+            kind = f"{kind} {noun}"
+        if key == "building" and kind not in ("building",):
+            kind = f"{kind} building"
+        break
+    if not kind and "building" in tags:
+        kind = "building"
+    cuisine = _words(tags.get("cuisine", ""))
+    if cuisine and kind:
+        kind = f"{cuisine} {kind}"
+    return kind
+
+
 def landmark_description(landmark: Landmark, captions: bool = True) -> str:
     """Return a short natural description of a landmark from its name, tags and captions.
 
@@ -88,25 +141,7 @@ def landmark_description(landmark: Landmark, captions: bool = True) -> str:
     called Happy Lamb Hot Pot". Captions follow (unless ``captions`` is False and there is a
     name or a kind), so image-only landmarks are described too.
     """
-    tags = landmark.tags
-    kind = ""
-    for key in _KIND_KEYS:
-        value = tags.get(key, "").strip()
-        if value and value.lower() not in _GENERIC_VALUES:
-            kind = _words(value)
-            if key == "amenity":
-                kind = _AMENITY_PLACES.get(kind.lower(), kind)
-            noun = _KIND_NOUNS.get(key)
-            if noun and kind.split(" ")[-1].lower() not in _PLACE_WORDS:
-                kind = f"{kind} {noun}"
-            if key == "building" and kind not in ("building",):
-                kind = f"{kind} building"
-            break
-    if not kind and "building" in tags:
-        kind = "building"
-    cuisine = _words(tags.get("cuisine", ""))
-    if cuisine and kind:
-        kind = f"{cuisine} {kind}"
+    kind = landmark_kind(landmark)
     name = landmark.name.strip()
     if kind and name:
         text = f"{_article(kind)} {kind} called {name}"
@@ -121,6 +156,12 @@ def landmark_description(landmark: Landmark, captions: bool = True) -> str:
     # builder's label of what it drew (the image speaks only through its captions).
     fallback = "an unnamed landmark" if landmark.images else landmark.id.replace("_", " ")
     return ". ".join(part for part in [text, *captions_text] if part) or fallback
+
+
+def _kind_view(landmark: Landmark) -> str:
+    """Return the text of the ranker's kind view: the kind alone ("a chinese restaurant")."""
+    kind = landmark_kind(landmark)
+    return f"{_article(kind)} {kind}" if kind else landmark_description(landmark, captions=False)
 
 
 def _name_key(text: str) -> str:
@@ -187,7 +228,12 @@ class LandmarkRanker:
             if text_mode == "both":  # what and who it is alone: captions dilute that
                 texts.append([landmark_description(landmark, captions=False)
                               for landmark in self.landmarks])
+                # what it is alone: a name dilutes a kind ("the cafe" and the tea room
+                # "Yaya Tea Garden", amenity=cafe, against "Purple Dot Cafe", a restaurant)
+                texts.append([_kind_view(landmark) for landmark in self.landmarks])
         self._views = self._embed_views(texts, cache)
+        #: Which view is the gated kind view (see KIND_VIEW_GATE), if any.
+        self._kind_view: int | None = 3 if text_mode == "both" and self.landmarks else None
         self._named: dict[str, list[int]] = {}
         for index, landmark in enumerate(self.landmarks):  # every text view holds the name
             key = _name_key(landmark.name)
@@ -234,7 +280,11 @@ class LandmarkRanker:
         if not self.landmarks:
             return np.zeros(0, dtype=np.float32)
         query = self.embedder.embed([expression])[0]
-        best: np.ndarray = np.max(np.stack([view @ query for view in self._views]), axis=0)
+        scores = [view @ query for view in self._views]
+        if self._kind_view is not None:
+            kind = scores[self._kind_view]
+            scores[self._kind_view] = np.where(kind >= KIND_VIEW_GATE, kind, 0.0)
+        best: np.ndarray = np.max(np.stack(scores), axis=0)
         named = self._named.get(_name_key(expression))
         if named:
             best[named] = 1.0
