@@ -152,6 +152,20 @@ def test_mean_and_std_over_seeds_and_the_overall_pooling() -> None:
     assert mean_std([]) == {"mean": None, "std": None}
 
 
+def test_the_full_system_is_split_by_image_only_objects() -> None:
+    from lang2ltl2_eval.spatial.report import image_object_split
+
+    outcomes = [_outcome("city1", 0), _outcome("city1", 0, False),
+                _outcome("city2", 0, False), _outcome("city1", 1)]
+    outcomes[1].image_objects = outcomes[2].image_objects = True
+    split = image_object_split(outcomes)
+    assert split["without"]["n_commands"] == 2 and split["with"]["n_commands"] == 2
+    assert split["without"]["full_system"] == {"mean": 1.0, "std": 0.0}
+    assert split["with"]["full_system"] == {"mean": 0.0, "std": 0.0}  # seed 0 only
+    empty = image_object_split([_outcome("city1", 0)])
+    assert empty["with"] == {"n_commands": 0, "full_system": None}
+
+
 def test_the_first_failure_follows_the_pipeline_order() -> None:
     assert _outcome("c", 0).first_failure is None
     assert _outcome("c", 0, srer=False, lt=False).first_failure == "srer"

@@ -15,6 +15,7 @@ from lang2ltl2_grounding.core.srer.gazetteer import (
     FREE,
     IN_NAME,
     NAMED,
+    SEPARATE,
     NameGazetteer,
 )
 from lang2ltl2_grounding.core.srer.roles import ROLE_TAGS, decode_tags
@@ -33,6 +34,19 @@ def test_names_match_leftmost_longest_and_case_insensitively() -> None:
     links = gazetteer.links(words)
     assert list(links[6:12]) == [FREE, CONTINUE, CONTINUE, BREAK, BREAK, CONTINUE]
     assert not links[:6].any()
+
+
+def test_a_list_of_names_and_an_article_after_a_name_break_the_run() -> None:
+    gazetteer = NameGazetteer(["Deliberi", "Pop Pankki", "Wildflour", "Cahn's wine and spirits"])
+    words = _words("the shop by Deliberi and Pop Pankki")
+    assert list(gazetteer.links(words)[3:]) == [FREE, SEPARATE, BREAK, CONTINUE]
+    words = _words("the shop between Deliberi and Pop Pankki")  # two grounds: joined
+    assert list(gazetteer.links(words)[3:]) == [FREE, BREAK, BREAK, CONTINUE]
+    words = _words("the car near Wildflour the Indian restaurant")
+    assert list(gazetteer.links(words)[3:6]) == [FREE, BREAK, FREE]
+    # the "and" of a name is inside it
+    words = _words("visit Cahn's wine and spirits")
+    assert set(gazetteer.links(words)[2:]) == {CONTINUE}
 
 
 def test_a_command_with_no_name_has_no_links() -> None:
@@ -121,6 +135,23 @@ def test_the_map_names_keep_the_tagger_from_cutting_them(
         recognizer.use_landmark_names([])
     spans = recognizer.find_expressions(command)
     assert [command[start:end] for start, end in spans] != expressions  # what it fixes
+
+
+@pytest.mark.parametrize(("command", "names", "expressions"), [
+    ("go to the furniture shop by Deliberi and Pop Pankki", ["Deliberi", "Pop Pankki"],
+     ["the furniture shop by Deliberi", "Pop Pankki"]),
+    ("eventually reach the white car not far from Wildflour the Indian restaurant",
+     ["Wildflour"], ["the white car not far from Wildflour", "the Indian restaurant"]),
+])
+def test_two_names_in_a_list_are_two_places(
+        recognizer: EmbeddedSpatialReferenceRecognizer, command: str, names: list[str],
+        expressions: list[str]) -> None:
+    recognizer.use_landmark_names(names)
+    try:
+        spans = recognizer.find_expressions(command)
+    finally:
+        recognizer.use_landmark_names([])
+    assert [command[start:end] for start, end in spans] == expressions
 
 
 def test_an_and_inside_a_name_does_not_split_between(

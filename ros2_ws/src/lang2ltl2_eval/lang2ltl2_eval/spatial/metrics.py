@@ -216,6 +216,9 @@ class CaseOutcome:
     phrases: list[PhraseOutcome] = field(default_factory=list)
     details: dict[str, Any] = field(default_factory=dict)
     ablation: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: Whether an expression names an image-only object, as figure or ground (modality
+    #: "image": no name, no tags, only pixels; offline, no model names its category).
+    image_objects: bool = False
 
     @property
     def reg(self) -> bool:

@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import json
+from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
@@ -33,6 +34,7 @@ __all__ = [
     "TABLE1_END",
     "TABLE1_START",
     "ablation_summary",
+    "image_object_split",
     "failure_record",
     "read_failures",
     "replace_section",
@@ -111,6 +113,7 @@ def summary_json(run: Any) -> dict[str, Any]:
         "mean_over_cities": _city_means(summary["cities"]) if summary["cities"] else {},
         "first_failure": _failure_counts(run.outcomes),
         "refusals": refusal_counts(run.outcomes),
+        "by_image_objects": image_object_split(run.outcomes),
         "ablation": ablation_summary(run.outcomes),
         "paper": {"table1": {metric: {"mean": value[0] / 100, "std": value[1] / 100}
                              for metric, value in PAPER_TABLE1.items()},
@@ -121,6 +124,27 @@ def summary_json(run: Any) -> dict[str, Any]:
         data["handwritten"] = {"note": run.handwritten_note, "cities": hand["cities"],
                                "overall": hand["overall"]}
     return data
+
+
+def image_object_split(outcomes: Iterable[CaseOutcome]) -> dict[str, Any]:
+    """Return the full system's accuracy over commands with and without image-only objects.
+
+    Offline, an image-only object is known by its captions alone (OCR, colour, shape; no
+    registry package ships a model that names its category), so the two parts have different
+    ceilings. Each part: ``{"n_commands", "full_system": {"mean", "std"}}`` over seeds (all
+    maps pooled per seed), ``None`` means when a part is empty.
+    """
+    listed = list(outcomes)
+    parts: dict[str, Any] = {}
+    for name, wanted in (("without", False), ("with", True)):
+        seeds: dict[int, list[CaseOutcome]] = defaultdict(list)
+        for outcome in listed:
+            if outcome.image_objects == wanted:
+                seeds[outcome.seed].append(outcome)
+        summary = summarize(seeds, ("full_system",)) if seeds else {}
+        parts[name] = {"n_commands": sum(len(group) for group in seeds.values()),
+                       "full_system": summary.get("full_system")}
+    return parts
 
 
 def refusal_counts(outcomes: Iterable[CaseOutcome]) -> dict[str, Any]:
@@ -228,6 +252,14 @@ def table1_markdown(summary: Mapping[str, Any], command: str, date: str, commit:
             f"({100 * overall['acceptance_right_without'] / overall['n_commands']:.2f}%) would "
             f"have been grounded right without them; by other errors "
             f"{overall['refused'] - overall['acceptance']}.")
+    split = summary.get("by_image_objects")
+    if split and split["with"]["n_commands"] and split["without"]["n_commands"]:
+        notes.append(
+            f"By image-only objects (full system, all maps pooled): commands naming none, "
+            f"{split['without']['n_commands']}: {_cell(split['without']['full_system'])}; "
+            f"commands naming one as figure or reference, {split['with']['n_commands']}: "
+            f"{_cell(split['with']['full_system'])} (offline, such an object is known by its "
+            f"captions alone: OCR, colour, shape, no category).")
     ablation = summary.get("ablation")
     if ablation:
         notes += ["", "Landmark-text ablation (REG and the full system re-run per variant, all "

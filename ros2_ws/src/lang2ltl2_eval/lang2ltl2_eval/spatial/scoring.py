@@ -243,7 +243,9 @@ class CaseScorer:
             case_id=case.id, city=case.city, seed=case.seed, source=case.source,
             sre_count=len(case.expressions), srer=srer_right, lt=lt_right, spg=spg_right,
             spg_end_to_end=spg_e2e_right, full_system=full_right, phrases=phrases,
-            details=details, ablation=ablation)
+            details=details, ablation=ablation,
+            image_objects=any(e.modality == "image" or "image" in e.ground_modalities
+                              for e in case.expressions))
 
     @staticmethod
     def _phrase(item: tuple[str, str, str, str],

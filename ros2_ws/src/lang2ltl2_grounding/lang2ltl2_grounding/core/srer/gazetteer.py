@@ -9,7 +9,11 @@ names on its map, so the decoder may use them:
 - the tokens of a name found in the command share one role: a name is never split between two
   expressions or two roles, and none of its words is a relation ("Cafe by the Sea");
 - a name that directly follows another name starts a new role run: the figure or the ground
-  ends where the next name begins ("Kirjatalo | Bystro in front of ...");
+  ends where the next name begins ("Kirjatalo | Bystro in front of ..."); a conjunction
+  between two names separates two places ("by Deliberi | and | Pop Pankki": outside every
+  expression), unless "between" comes just before the first name (then it joins the two
+  grounds); and an article right after a name starts a new run ("Wildflour | the Indian
+  restaurant"): a name takes no article after it;
 - a name is a figure or a ground, never relation or filler words ("right of Kulma": Kulma is
   the ground, not part of the relation); and a name of more than one word, or one capitalized
   word past the command's first, is part of an expression, not of the task's own words (a
@@ -29,15 +33,19 @@ import numpy as np
 
 from lang2ltl2_grounding.core.srer.text import tokenize
 
-__all__ = ["BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "NameGazetteer"]
+__all__ = ["BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "SEPARATE", "NameGazetteer"]
 
 #: Per-token links of :meth:`NameGazetteer.links` (what may hold between a token and the one
 #: before it): no constraint; the same role run as the previous token (inside a name); a new
-#: role run (the first token of a name right after another name).
-FREE, CONTINUE, BREAK = 0, 1, 2
+#: role run (the first token of a name right after another name); outside every expression
+#: (a conjunction between two names).
+FREE, CONTINUE, BREAK, SEPARATE = 0, 1, 2, 3
 #: Per-token roles of :meth:`NameGazetteer.name_roles`: inside a name (figure, ground or
 #: outside); inside a name that must be part of an expression (figure or ground).
 IN_NAME, NAMED = 1, 2
+#: Words that join two places into a list ("X and Y"), and the articles that open a phrase.
+_CONJUNCTIONS = frozenset({"and", "or", "&", ","})
+_ARTICLES = frozenset({"the", "a", "an"})
 
 
 def _role_words() -> frozenset[str]:
@@ -96,12 +104,22 @@ class NameGazetteer:
         ``found``: :meth:`matches` of ``words``, when the caller has them already.
         """
         links = np.full(len(words), FREE, dtype=np.int8)
-        previous_end = -1
-        for start, end in self.matches(words) if found is None else found:
+        previous_start = previous_end = -1
+        names = self.matches(words) if found is None else found
+        for start, end in names:
             links[start + 1:end] = CONTINUE
             if start == previous_end and start > 0:
                 links[start] = BREAK
-            previous_end = end
+            elif (start == previous_end + 1 and previous_end > 0
+                  and words[previous_end].lower() in _CONJUNCTIONS):
+                before = {word.lower() for word in words[max(0, previous_start - 3):
+                                                         previous_start]}
+                links[start] = BREAK
+                links[previous_end] = BREAK if "between" in before else SEPARATE
+            previous_start, previous_end = start, end
+        for _, end in names:
+            if end < len(words) and links[end] == FREE and words[end].lower() in _ARTICLES:
+                links[end] = BREAK
         return links
 
     def name_roles(self, words: Sequence[str],

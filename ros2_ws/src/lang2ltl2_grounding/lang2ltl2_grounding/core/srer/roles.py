@@ -85,6 +85,9 @@ ALLOWED_CONTINUE = ALLOWED & np.array(
 ALLOWED_BREAK = ALLOWED & ~np.array(
     [[_ROLE[a] == _ROLE[b] in ("F", "G") and ROLE_TAGS[b].startswith("I-")
       for b in range(len(ROLE_TAGS))] for a in range(len(ROLE_TAGS))])
+#: A conjunction between two names (gazetteer.SEPARATE): outside every expression.
+ALLOWED_SEPARATE = ALLOWED & np.array(
+    [[ROLE_TAGS[b] == "O" for b in range(len(ROLE_TAGS))] for _ in range(len(ROLE_TAGS))])
 #: Tags that may end a sentence (not inside a relation or a filler still waiting for a ground).
 _LAST = np.array([tag in ("O", "B-F", "I-F", "I-G") for tag in ROLE_TAGS])
 
@@ -106,7 +109,7 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
     From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
-    CONTINUE / BREAK) narrows the transitions into a token inside a landmark name or right
+    CONTINUE / BREAK / SEPARATE) narrows the transitions into a token inside a landmark name or right
     after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
     a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
     connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, and a figure or ground run
@@ -133,7 +136,7 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
         inside = name_roles >= 1
         log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
         log_probabilities[name_roles == 2, _INDEX["O"]] = -np.inf
-    transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK)
+    transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK, ALLOWED_SEPARATE)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
