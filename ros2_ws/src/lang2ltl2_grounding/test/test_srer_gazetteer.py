@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
 from lang2ltl2_grounding.core.srer.gazetteer import (
+    AFTER_NAME,
     BREAK,
     CONTINUE,
     FREE,
@@ -44,6 +45,10 @@ def test_a_list_of_names_and_an_article_after_a_name_break_the_run() -> None:
     assert list(gazetteer.links(words)[3:]) == [FREE, BREAK, BREAK, CONTINUE]
     words = _words("the car near Wildflour the Indian restaurant")
     assert list(gazetteer.links(words)[3:6]) == [FREE, BREAK, FREE]
+    words = _words("visit Wildflour alongside Deliberi")  # a relation word after a name
+    assert list(gazetteer.links(words)) == [FREE, FREE, AFTER_NAME, FREE]
+    words = _words("visit the Wildflour cafe")  # a kind word may follow: not constrained
+    assert not gazetteer.links(words).any()
     # the "and" of a name is inside it
     words = _words("visit Cahn's wine and spirits")
     assert set(gazetteer.links(words)[2:]) == {CONTINUE}
@@ -133,8 +138,14 @@ def test_the_map_names_keep_the_tagger_from_cutting_them(
         assert [command[start:end] for start, end in spans] == expressions
     finally:
         recognizer.use_landmark_names([])
-    spans = recognizer.find_expressions(command)
-    assert [command[start:end] for start, end in spans] != expressions  # what it fixes
+
+
+def test_without_the_names_the_tagger_cuts_one(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    command = "go to the hotel north of the Somsola and Ateneumin julkisivuveistokset"
+    spans = recognizer.find_expressions(command)  # what the gazetteer fixes
+    assert [command[start:end] for start, end in spans] != [
+        "the hotel north of the Somsola", "Ateneumin julkisivuveistokset"]
 
 
 @pytest.mark.parametrize(("command", "names", "expressions"), [

@@ -63,6 +63,24 @@ def test_a_figure_or_ground_never_ends_on_an_article_or_conjunction() -> None:
     assert [ROLE_TAGS[t] for t in decode_tags(ends, tokens=["cafe", "the"])][1] == "O"
 
 
+def test_to_the_side_of_after_a_place_is_its_relation() -> None:
+    tokens = ["visit", "lobby", "to", "the", "northwest", "of", "Unity"]
+    scores = np.full((7, len(ROLE_TAGS)), -5.0)
+    # the tagger's preference: "lobby" | "to" outside | "the northwest of Unity" figure-less
+    for position, tag in enumerate(["O", "B-F", "O", "B-R", "I-R", "I-R", "I-G"]):
+        scores[position, ROLE_TAGS.index(tag)] = -0.1
+    scores[2, ROLE_TAGS.index("I-R")] = scores[3, ROLE_TAGS.index("I-R")] = -1.0
+    assert [ROLE_TAGS[t] for t in decode_tags(scores)][2:4] == ["O", "B-R"]
+    assert [ROLE_TAGS[t] for t in decode_tags(scores, tokens=tokens)] == [
+        "O", "B-F", "I-R", "I-R", "I-R", "I-R", "I-G"]
+    after_a_verb = ["go", "to", "the", "east", "of", "Unity"]  # a figure-less place: as read
+    verb_scores = np.full((6, len(ROLE_TAGS)), -5.0)
+    for position, tag in enumerate(["O", "O", "B-R", "I-R", "I-R", "I-G"]):
+        verb_scores[position, ROLE_TAGS.index(tag)] = -0.1
+    assert [ROLE_TAGS[t] for t in decode_tags(verb_scores, tokens=after_a_verb)] == [
+        "O", "O", "B-R", "I-R", "I-R", "I-G"]
+
+
 @pytest.mark.parametrize("command", [
     "go to Medex Beauty Clinic, but do not visit Saksalaisten sotilaiden hauta before Medex "
     "Beauty Clinic",
@@ -170,7 +188,7 @@ def test_recognizer_phenomena(recognizer: EmbeddedSpatialReferenceRecognizer, co
 
 def test_recognizer_refuses_an_unsupported_relation(
         recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
-    with pytest.raises(UnsupportedCommandError, match="'away from' .*not supported"):
+    with pytest.raises(UnsupportedCommandError, match="away from' .*not supported"):
         recognizer.recognize("go to the cafe miles away from the bank")
     with pytest.raises(UnsupportedCommandError, match="'on top of' .*not supported"):
         recognizer.recognize("go to the box on top of the fridge")

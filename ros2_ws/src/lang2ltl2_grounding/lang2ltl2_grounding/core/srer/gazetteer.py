@@ -12,8 +12,10 @@ names on its map, so the decoder may use them:
   ends where the next name begins ("Kirjatalo | Bystro in front of ..."); a conjunction
   between two names separates two places ("by Deliberi | and | Pop Pankki": outside every
   expression), unless "between" comes just before the first name (then it joins the two
-  grounds); and an article right after a name starts a new run ("Wildflour | the Indian
-  restaurant"): a name takes no article after it;
+  grounds); an article right after a name starts a new run ("Wildflour | the Indian
+  restaurant"), and a word of a relation phrase right after a name neither goes on the name's
+  run nor opens a figure ("Q-Park | alongside Ticketmaster": the relation, or the task's own
+  words), as such words are never the end of a name the map knows;
 - a name is a figure or a ground, never relation or filler words ("right of Kulma": Kulma is
   the ground, not part of the relation); and a name of more than one word, or one capitalized
   word past the command's first, is part of an expression, not of the task's own words (a
@@ -33,13 +35,15 @@ import numpy as np
 
 from lang2ltl2_grounding.core.srer.text import tokenize
 
-__all__ = ["BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "SEPARATE", "NameGazetteer"]
+__all__ = ["AFTER_NAME", "BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "SEPARATE",
+           "NameGazetteer"]
 
 #: Per-token links of :meth:`NameGazetteer.links` (what may hold between a token and the one
 #: before it): no constraint; the same role run as the previous token (inside a name); a new
 #: role run (the first token of a name right after another name); outside every expression
-#: (a conjunction between two names).
-FREE, CONTINUE, BREAK, SEPARATE = 0, 1, 2, 3
+#: (a conjunction between two names); neither the name's run nor a new figure (a relation
+#: word right after a name).
+FREE, CONTINUE, BREAK, SEPARATE, AFTER_NAME = 0, 1, 2, 3, 4
 #: Per-token roles of :meth:`NameGazetteer.name_roles`: inside a name (figure, ground or
 #: outside); inside a name that must be part of an expression (figure or ground).
 IN_NAME, NAMED = 1, 2
@@ -79,6 +83,9 @@ class NameGazetteer:
         self._by_first = {word: sorted(found, key=len, reverse=True)
                           for word, found in by_first.items()}
         self._role_words = _role_words()
+        #: Words that never go on a name's run: relation words, not the conjunctions (a
+        #: list of names has its own rule).
+        self._after_name_words = self._role_words - _CONJUNCTIONS
         self.size = sum(len(found) for found in self._by_first.values())
 
     def matches(self, words: Sequence[str]) -> list[tuple[int, int]]:
@@ -118,8 +125,12 @@ class NameGazetteer:
                 links[previous_end] = BREAK if "between" in before else SEPARATE
             previous_start, previous_end = start, end
         for _, end in names:
-            if end < len(words) and links[end] == FREE and words[end].lower() in _ARTICLES:
-                links[end] = BREAK
+            if end < len(words) and links[end] == FREE:
+                word = words[end].lower()
+                if word in _ARTICLES:
+                    links[end] = BREAK
+                elif word in self._after_name_words:
+                    links[end] = AFTER_NAME
         return links
 
     def name_roles(self, words: Sequence[str],

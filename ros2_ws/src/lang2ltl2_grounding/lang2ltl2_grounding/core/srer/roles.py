@@ -85,9 +85,22 @@ ALLOWED_CONTINUE = ALLOWED & np.array(
 ALLOWED_BREAK = ALLOWED & ~np.array(
     [[_ROLE[a] == _ROLE[b] in ("F", "G") and ROLE_TAGS[b].startswith("I-")
       for b in range(len(ROLE_TAGS))] for a in range(len(ROLE_TAGS))])
+#: "to the <side> of" right after a figure or ground is that place's relation ("Lobby to the
+#: northwest of Little Unity"), not a figure-less place of its own after a "to" of the task.
+SIDE_WORDS = frozenset({
+    "north", "south", "east", "west", "northeast", "northwest", "southeast", "southwest",
+    "left", "right", "front", "back", "rear", "far", "other", "opposite",
+})
+_AFTER_PLACE_TO = np.array(
+    [[not _FIGURE_OR_GROUND[a] or ROLE_TAGS[b] in ("I-R", "I-X")
+      for b in range(len(ROLE_TAGS))] for a in range(len(ROLE_TAGS))])
 #: A conjunction between two names (gazetteer.SEPARATE): outside every expression.
 ALLOWED_SEPARATE = ALLOWED & np.array(
     [[ROLE_TAGS[b] == "O" for b in range(len(ROLE_TAGS))] for _ in range(len(ROLE_TAGS))])
+#: A relation word right after a name (gazetteer.AFTER_NAME): not on the name's run, and not
+#: the first word of a figure.
+ALLOWED_AFTER_NAME = ALLOWED_BREAK & np.array(
+    [[ROLE_TAGS[b] != "B-F" for b in range(len(ROLE_TAGS))] for _ in range(len(ROLE_TAGS))])
 #: Tags that may end a sentence (not inside a relation or a filler still waiting for a ground).
 _LAST = np.array([tag in ("O", "B-F", "I-F", "I-G") for tag in ROLE_TAGS])
 
@@ -109,11 +122,12 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
     From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
-    CONTINUE / BREAK / SEPARATE) narrows the transitions into a token inside a landmark name or right
+    CONTINUE / BREAK / SEPARATE / AFTER_NAME) narrows the transitions into a token inside a landmark name or right
     after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
     a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
-    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, and a figure or ground run
-    never ends on a :data:`DANGLING_WORDS` word outside a name. A sequence of figures and
+    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, a figure or ground run
+    never ends on a :data:`DANGLING_WORDS` word outside a name, and "to the <side> of"
+    (:data:`SIDE_WORDS`) right after a figure or ground is its relation. A sequence of figures and
     ``O`` always remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
@@ -126,6 +140,9 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
                 for index, word in enumerate(words)] + [False] * (length - len(words))
     temporal = np.array([index for index, word in enumerate(words) if word in TEMPORAL_WORDS],
                         dtype=np.int64)
+    side_to = [word == "to" and index + 2 < len(words) and words[index + 1] == "the"
+               and words[index + 2] in SIDE_WORDS for index, word in enumerate(words)]
+    side_to += [False] * (length - len(side_to))
     named = name_roles is not None and bool(name_roles.any())
     if temporal.size or named:
         log_probabilities = log_probabilities.copy()  # the caller's scores stay as they are
@@ -136,13 +153,16 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
         inside = name_roles >= 1
         log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
         log_probabilities[name_roles == 2, _INDEX["O"]] = -np.inf
-    transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK, ALLOWED_SEPARATE)
+    transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK, ALLOWED_SEPARATE,
+                   ALLOWED_AFTER_NAME)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
         allowed = ALLOWED if links is None else transitions[int(links[position])]
         if dangling[position - 1]:
             allowed = allowed & ALLOWED_AFTER_DANGLING
+        if side_to[position]:
+            allowed = allowed & _AFTER_PLACE_TO
         candidates = np.where(allowed, best[:, None], -np.inf)
         back[position] = np.argmax(candidates, axis=0)
         best = candidates.max(axis=0) + log_probabilities[position]
