@@ -117,6 +117,14 @@ def _outcome(city: str, seed: int, right: bool = True, ranks: tuple[int | None, 
                        sre_count=len(ranks), phrases=phrases, **values)
 
 
+def test_the_lifted_article_an_counts_as_a() -> None:
+    from lang2ltl2_eval.spatial.metrics import normalize_lifted
+
+    assert normalize_lifted("grab an cup at a.", "ab") == normalize_lifted("Grab a cup at a", "ab")
+    assert normalize_lifted("go to the a", "ab") == "go to a"
+    assert normalize_lifted("go to b", "ab") != normalize_lifted("go to a", "ab")
+
+
 def test_reg_top_k_counts_phrases() -> None:
     outcomes = [_outcome("city1", 0, ranks=(1, 3)), _outcome("city1", 0, ranks=(7, None))]
     assert seed_accuracy(outcomes, "reg_top1") == 0.25

@@ -122,6 +122,13 @@ def test_symbol_words_outside_expressions_are_replaced() -> None:
     assert lifted.lifted_command == "take an left, then go to a; plan an is to visit b"
 
 
+def test_the_letters_of_contractions_stay() -> None:
+    command = "I'd like you to go to the bank, y'all"
+    start = command.index("the bank")
+    lifted = lift(command, [(start, start + 8)])
+    assert lifted.lifted_command == "I'd like you to go to a, y'all"
+
+
 def test_relation_without_figure_is_a_place() -> None:
     command = "go to the left of the bank"
     lifted = lift(command, [(6, len(command))])

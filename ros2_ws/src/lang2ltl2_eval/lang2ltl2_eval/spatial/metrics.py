@@ -98,6 +98,9 @@ def normalize_lifted(lifted_command: str, symbols: Iterable[str]) -> str:
 
     Punctuation becomes a space, and an article directly before a symbol is dropped, so "Go to
     the a, then b." and "go to a then b" are equal; the words and the symbols' places must agree.
+    The article "an" counts as "a": the lifting writes a standalone article "a" as "an"
+    (``core/srer/lifting.py``), so that every "a" of a lifted command is the symbol, and
+    "grab an cup at a" is the command "grab a cup at a".
     """
     marks = set(symbols)
     words = re.sub(r"[^\w\s]", " ", unicodedata.normalize("NFKC", lifted_command).lower()).split()
@@ -106,7 +109,7 @@ def normalize_lifted(lifted_command: str, symbols: Iterable[str]) -> str:
         following = words[index + 1] if index + 1 < len(words) else ""
         if word in ("the", "an") and following in marks:
             continue
-        kept.append(word)
+        kept.append("a" if word == "an" else word)
     return " ".join(kept)
 
 

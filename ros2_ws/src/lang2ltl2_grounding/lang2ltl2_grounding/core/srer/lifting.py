@@ -26,7 +26,9 @@ from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, Spatia
 __all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
 
 _ARTICLES = ("the ", "a ", "an ")
-_SYMBOL_WORD = re.compile(r"\b(" + "|".join(LIFTED_SYMBOLS) + r")\b", re.IGNORECASE)
+#: A symbol letter standing alone: not a letter of a contraction ("I'd", "y'all").
+_SYMBOL_WORD = re.compile(r"(?<![\w'’])(" + "|".join(LIFTED_SYMBOLS) + r")(?![\w'’])",
+                          re.IGNORECASE)
 
 
 def _outside_text(text: str) -> str:
