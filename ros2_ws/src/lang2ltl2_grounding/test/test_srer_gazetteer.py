@@ -16,6 +16,7 @@ from lang2ltl2_grounding.core.srer.gazetteer import (
     FREE,
     IN_NAME,
     NAMED,
+    RELATING,
     SEPARATE,
     NameGazetteer,
 )
@@ -45,8 +46,12 @@ def test_a_list_of_names_and_an_article_after_a_name_break_the_run() -> None:
     assert list(gazetteer.links(words)[3:]) == [FREE, BREAK, BREAK, CONTINUE]
     words = _words("the car near Wildflour the Indian restaurant")
     assert list(gazetteer.links(words)[3:6]) == [FREE, BREAK, FREE]
-    words = _words("visit Wildflour alongside Deliberi")  # a relation word after a name
-    assert list(gazetteer.links(words)) == [FREE, FREE, AFTER_NAME, FREE]
+    words = _words("visit Wildflour alongside the bank")  # a relation word after a name
+    assert list(gazetteer.links(words)) == [FREE, FREE, AFTER_NAME, FREE, FREE]
+    words = _words("visit Wildflour by the Deliberi")  # between two names: a relation
+    assert list(gazetteer.links(words)) == [FREE, FREE, RELATING, FREE, FREE]
+    words = _words("visit Wildflour before Deliberi")  # a temporal word is not
+    assert not gazetteer.links(words).any()
     words = _words("visit the Wildflour cafe")  # a kind word may follow: not constrained
     assert not gazetteer.links(words).any()
     # the "and" of a name is inside it
@@ -151,6 +156,8 @@ def test_without_the_names_the_tagger_cuts_one(
 @pytest.mark.parametrize(("command", "names", "expressions"), [
     ("go to the furniture shop by Deliberi and Pop Pankki", ["Deliberi", "Pop Pankki"],
      ["the furniture shop by Deliberi", "Pop Pankki"]),
+    ("you can visit Wood by North Branch Arts but only one time at most",
+     ["Wood", "North Branch Arts"], ["Wood by North Branch Arts"]),
     ("eventually reach the white car not far from Wildflour the Indian restaurant",
      ["Wildflour"], ["the white car not far from Wildflour", "the Indian restaurant"]),
 ])

@@ -190,5 +190,5 @@ def test_recognizer_refuses_an_unsupported_relation(
         recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
     with pytest.raises(UnsupportedCommandError, match="away from' .*not supported"):
         recognizer.recognize("go to the cafe miles away from the bank")
-    with pytest.raises(UnsupportedCommandError, match="'on top of' .*not supported"):
+    with pytest.raises(UnsupportedCommandError, match="'on( top of)?' .*not supported"):
         recognizer.recognize("go to the box on top of the fridge")

@@ -15,7 +15,9 @@ names on its map, so the decoder may use them:
   grounds); an article right after a name starts a new run ("Wildflour | the Indian
   restaurant"), and a word of a relation phrase right after a name neither goes on the name's
   run nor opens a figure ("Q-Park | alongside Ticketmaster": the relation, or the task's own
-  words), as such words are never the end of a name the map knows;
+  words), as such words are never the end of a name the map knows; and when only relation
+  words and articles stand between a figure's name and the next name, they are that figure's
+  relation ("Wood | by | North Branch Arts", not "by" of the task);
 - a name is a figure or a ground, never relation or filler words ("right of Kulma": Kulma is
   the ground, not part of the relation); and a name of more than one word, or one capitalized
   word past the command's first, is part of an expression, not of the task's own words (a
@@ -35,21 +37,23 @@ import numpy as np
 
 from lang2ltl2_grounding.core.srer.text import tokenize
 
-__all__ = ["AFTER_NAME", "BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "SEPARATE",
-           "NameGazetteer"]
+__all__ = ["AFTER_NAME", "BREAK", "CONTINUE", "FREE", "IN_NAME", "NAMED", "RELATING",
+           "SEPARATE", "NameGazetteer"]
 
 #: Per-token links of :meth:`NameGazetteer.links` (what may hold between a token and the one
 #: before it): no constraint; the same role run as the previous token (inside a name); a new
 #: role run (the first token of a name right after another name); outside every expression
 #: (a conjunction between two names); neither the name's run nor a new figure (a relation
-#: word right after a name).
-FREE, CONTINUE, BREAK, SEPARATE, AFTER_NAME = 0, 1, 2, 3, 4
+#: word right after a name); after a figure, its relation (a relation word between two names).
+FREE, CONTINUE, BREAK, SEPARATE, AFTER_NAME, RELATING = 0, 1, 2, 3, 4, 5
 #: Per-token roles of :meth:`NameGazetteer.name_roles`: inside a name (figure, ground or
 #: outside); inside a name that must be part of an expression (figure or ground).
 IN_NAME, NAMED = 1, 2
 #: Words that join two places into a list ("X and Y"), and the articles that open a phrase.
 _CONJUNCTIONS = frozenset({"and", "or", "&", ","})
 _ARTICLES = frozenset({"the", "a", "an"})
+#: Temporal connectives (``roles.TEMPORAL_WORDS``): never a relation's words.
+_TEMPORAL = frozenset({"before", "after", "until", "then"})
 
 
 def _role_words() -> frozenset[str]:
@@ -85,7 +89,9 @@ class NameGazetteer:
         self._role_words = _role_words()
         #: Words that never go on a name's run: relation words, not the conjunctions (a
         #: list of names has its own rule).
-        self._after_name_words = self._role_words - _CONJUNCTIONS
+        self._after_name_words = self._role_words - _CONJUNCTIONS - _TEMPORAL
+        #: What may stand between a figure's name and its ground's name.
+        self._between_names_words = self._after_name_words | _ARTICLES
         self.size = sum(len(found) for found in self._by_first.values())
 
     def matches(self, words: Sequence[str]) -> list[tuple[int, int]]:
@@ -124,6 +130,7 @@ class NameGazetteer:
                 links[start] = BREAK
                 links[previous_end] = BREAK if "between" in before else SEPARATE
             previous_start, previous_end = start, end
+        starts = {start for start, _ in names}
         for _, end in names:
             if end < len(words) and links[end] == FREE:
                 word = words[end].lower()
@@ -131,6 +138,13 @@ class NameGazetteer:
                     links[end] = BREAK
                 elif word in self._after_name_words:
                     links[end] = AFTER_NAME
+                    following = end
+                    while (following < len(words) and following - end < 6
+                           and following not in starts
+                           and words[following].lower() in self._between_names_words):
+                        following += 1
+                    if following in starts:
+                        links[end] = RELATING
         return links
 
     def name_roles(self, words: Sequence[str],

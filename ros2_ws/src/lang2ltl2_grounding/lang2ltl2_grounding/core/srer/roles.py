@@ -62,6 +62,8 @@ _FIRST = np.array([tag in _STARTS for tag in ROLE_TAGS])
 _ROLE = [tag[2:] or "O" for tag in ROLE_TAGS]
 #: Tags a landmark name's token never gets (gazetteer.IN_NAME): relation and filler words.
 _NOT_IN_NAME = np.array([tag[2:] in ("R", "X") for tag in ROLE_TAGS])
+#: Every tag but O.
+_INSIDE = np.array([tag != "O" for tag in ROLE_TAGS])
 #: The relation tags.
 _RELATION = np.array([tag[2:] == "R" for tag in ROLE_TAGS])
 #: Temporal connectives of the lifted command's grammar: never words of a spatial relation.
@@ -101,6 +103,11 @@ ALLOWED_SEPARATE = ALLOWED & np.array(
 #: the first word of a figure.
 ALLOWED_AFTER_NAME = ALLOWED_BREAK & np.array(
     [[ROLE_TAGS[b] != "B-F" for b in range(len(ROLE_TAGS))] for _ in range(len(ROLE_TAGS))])
+#: A relation word between a name and the next (gazetteer.RELATING): after a figure, only its
+#: relation or a filler; otherwise as after a name.
+ALLOWED_RELATING = ALLOWED_AFTER_NAME & np.array(
+    [[_ROLE[a] != "F" or ROLE_TAGS[b] in ("I-R", "I-X") for b in range(len(ROLE_TAGS))]
+     for a in range(len(ROLE_TAGS))])
 #: Tags that may end a sentence (not inside a relation or a filler still waiting for a ground).
 _LAST = np.array([tag in ("O", "B-F", "I-F", "I-G") for tag in ROLE_TAGS])
 
@@ -122,12 +129,14 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
     From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
-    CONTINUE / BREAK / SEPARATE / AFTER_NAME) narrows the transitions into a token inside a landmark name or right
+    CONTINUE / BREAK / SEPARATE / AFTER_NAME / RELATING) narrows the transitions into a token inside a landmark name or right
     after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
     a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
     connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, a figure or ground run
-    never ends on a :data:`DANGLING_WORDS` word outside a name, and "to the <side> of"
-    (:data:`SIDE_WORDS`) right after a figure or ground is its relation. A sequence of figures and
+    never ends on a :data:`DANGLING_WORDS` word outside a name, "to the <side> of"
+    (:data:`SIDE_WORDS`) right after a figure or ground is its relation, and a question or
+    exclamation mark (or a full stop ending the command) outside a name is outside every
+    expression. A sequence of figures and
     ``O`` always remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
@@ -140,21 +149,28 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
                 for index, word in enumerate(words)] + [False] * (length - len(words))
     temporal = np.array([index for index, word in enumerate(words) if word in TEMPORAL_WORDS],
                         dtype=np.int64)
+    # A question or exclamation mark, or a full stop ending the command, outside a name:
+    # no expression goes on over the end of a sentence ("... Royal Palace Hotel? Bagels").
+    sentence_ends = np.array([index for index, word in enumerate(words)
+                              if outside_names[index] and (word in ("?", "!") or (
+                                  word == "." and index == len(words) - 1))], dtype=np.int64)
     side_to = [word == "to" and index + 2 < len(words) and words[index + 1] == "the"
                and words[index + 2] in SIDE_WORDS for index, word in enumerate(words)]
     side_to += [False] * (length - len(side_to))
     named = name_roles is not None and bool(name_roles.any())
-    if temporal.size or named:
+    if temporal.size or named or sentence_ends.size:
         log_probabilities = log_probabilities.copy()  # the caller's scores stay as they are
     if temporal.size:
         log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
+    if sentence_ends.size:
+        log_probabilities[np.ix_(sentence_ends, _INSIDE)] = -np.inf
     if named:
         assert name_roles is not None
         inside = name_roles >= 1
         log_probabilities[np.ix_(inside, _NOT_IN_NAME)] = -np.inf
         log_probabilities[name_roles == 2, _INDEX["O"]] = -np.inf
     transitions = (ALLOWED, ALLOWED_CONTINUE, ALLOWED_BREAK, ALLOWED_SEPARATE,
-                   ALLOWED_AFTER_NAME)
+                   ALLOWED_AFTER_NAME, ALLOWED_RELATING)
     best = np.where(_FIRST, log_probabilities[0], -np.inf)
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
