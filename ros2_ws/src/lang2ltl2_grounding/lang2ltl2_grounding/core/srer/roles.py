@@ -129,15 +129,15 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     """Return the best tag sequence (tag indices) allowed by :data:`ALLOWED` (Viterbi).
 
     From :mod:`~lang2ltl2_grounding.core.srer.gazetteer`, one per token: ``links`` (FREE /
-    CONTINUE / BREAK / SEPARATE / AFTER_NAME / RELATING) narrows the transitions into a token inside a landmark name or right
-    after one; ``name_roles`` (FREE / IN_NAME / NAMED) bars the relation and filler tags from
-    a name's tokens, and for NAMED ones ``O`` too. ``tokens`` (the words): a temporal
-    connective (:data:`TEMPORAL_WORDS`) never gets a relation tag, a figure or ground run
-    never ends on a :data:`DANGLING_WORDS` word outside a name, "to the <side> of"
-    (:data:`SIDE_WORDS`) right after a figure or ground is its relation, and a question or
-    exclamation mark (or a full stop ending the command) outside a name is outside every
-    expression. A sequence of figures and
-    ``O`` always remains, so a best sequence always exists.
+    CONTINUE / BREAK / SEPARATE / AFTER_NAME / RELATING) narrows the transitions into a token
+    inside a landmark name, right after one or between two; ``name_roles`` (FREE / IN_NAME /
+    NAMED) bars the relation and filler tags from a name's tokens, and for NAMED ones ``O``
+    too. ``tokens`` (the words): a temporal connective (:data:`TEMPORAL_WORDS`) never gets a
+    relation tag, a figure or ground run never ends on a :data:`DANGLING_WORDS` word outside a
+    name, "to the <side> of" (:data:`SIDE_WORDS`) right after a figure or ground is its
+    relation, and a question or exclamation mark (or a full stop ending the command) outside a
+    name is outside every expression. A sequence of figures and ``O`` always remains, so a best
+    sequence always exists.
     """
     length = log_probabilities.shape[0]
     if length == 0:
