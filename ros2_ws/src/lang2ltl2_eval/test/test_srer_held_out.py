@@ -12,8 +12,10 @@ from lang2ltl2_eval.srer.synthetic import HELD_OUT_FILE, Example
 from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
 
 #: Floor on whole-command exact span match over the committed held-out commands (held-out
-#: utterances x held-out cities' names and object nouns); metrics.json has the measured value.
-HELD_OUT_EXACT_MATCH_FLOOR = 0.88
+#: utterances x held-out cities' names and object nouns, with the generator's conversational
+#: framing since 2026-12-23: the tagger before it scored 0.739 on them, 0.905 on the set
+#: before); metrics.json has the measured value (0.876).
+HELD_OUT_EXACT_MATCH_FLOOR = 0.86
 HELD_OUT_SPAN_F1_FLOOR = 0.94
 
 

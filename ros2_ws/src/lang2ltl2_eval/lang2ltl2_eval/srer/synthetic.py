@@ -12,7 +12,10 @@ often with a modifier ("slightly west of"), a relative clause or a participle be
 and relation ("the van that is parked behind the school", "the scooter standing next to the
 gym"), "between" with two grounds, and figure-less ones ("the east of the station"). The same
 symbol gets the same RE everywhere. A quarter of the commands join two utterances, so 1 to 5
-expressions a command.
+expressions a command. Some commands get conversational framing whose noun phrases are no
+places (filler): an errand instead of "go to" ("pick up the parcel at"), other words for
+"avoid" and "visit" ("steer clear of", "keep an eye on"), a reason before the task, a purpose
+or aside after a place, a remark after the task (``_ERRAND_FRAMES`` and the tables after it).
 
 The held-out split holds out some lifted utterances, some cities' landmark names and some
 object nouns. The SRER dev set (``data/dev_commands.jsonl``) is written by hand, apart from
@@ -124,6 +127,84 @@ _MOTION_VERBS = (
     "pass by", "drop by", "head over to", "go towards", "pull up at", "wait at", "park at",
     "go find", "look for", "take me to", "bring me to", "deliver this to", "visit",
 )
+# Conversational framing: words around the task that name things which are not places to go
+# (an errand's object, a reason, the listener), all filler. A tagger trained only on the
+# dataset's templates reads every noun phrase of a command as a place ("pick up the parcel
+# at X": "the parcel"); these teach it where a place stands in a sentence and where not.
+# Written for the generator, apart from every evaluation set; none holds a lone symbol
+# letter (a, b, c, ...), as errand frames go into the lifted utterance before it is filled.
+_ERRAND_FRAMES = (
+    "pick up the parcel at", "drop off the mail at", "grab some coffee at", "buy milk at",
+    "get me some water from", "return the books to", "bring the keys to", "take this letter to",
+    "deliver the package to", "fetch my umbrella from", "collect the groceries from",
+    "drop the box at", "pick up my order from", "take the trash to", "get some cash at",
+    "bring my jacket to", "carry the boxes to", "leave the flowers at", "buy some bread at",
+    "pick the kids up at", "grab lunch at", "return this tray to", "mail the letters at",
+    "start at", "begin at", "start the tour at", "kick off at", "start the patrol at",
+    "end up at", "finish at", "wrap up at", "end the tour at", "stop off at", "pop into",
+    "pop over to", "duck into", "stop in at", "swing past", "circle back to",
+    "come back to", "check on", "look in on", "hit", "do laps around", "head on over to",
+    "make the run to", "get yourself to", "show me", "take the guests to", "walk the dog to",
+    "escort the visitor to", "go and see", "look over", "go check", "run over to",
+)
+# Ways to say "avoid" / "do not go to" (the dataset's words), swapped in now and then.
+_AVOID_FRAMES = (
+    "steer clear of", "stay clear of", "keep clear of", "keep away from", "stay out of",
+    "never set foot in", "keep off", "give wide berth to", "keep your distance from",
+    "stay well away from", "steer well clear of", "do not go near", "skip", "bypass",
+    "stay the heck away from", "never step into", "keep out of",
+)
+# Ways to say "visit" that watch or guard a place.
+_WATCH_FRAMES = (
+    "keep an eye on", "watch over", "look after", "guard", "check in on", "monitor",
+    "keep tabs on", "patrol around", "keep watch over",
+)
+# A reason or a remark before the task (filler), ending where the task starts.
+_CONTEXT_LEADS = (
+    "i'm out of cash, so ", "it is getting late. ", "your battery is low, so ",
+    "the boss wants a report, so ", "i need some groceries. ", "we're expecting a delivery. ",
+    "listen up, ", "okay robot, here's the plan: ", "here is your task for today: ",
+    "the weather is nice today, so ", "i left my phone somewhere. ", "we have guests coming, ",
+    "quick errand: ", "for today's patrol, ", "mission: ", "new task. ", "change of plans: ",
+    "so, ", "i'm starving. ", "the manager asked for this: ", "my friend needs help. ",
+    "the power is out at home, so ", "this is important: ", "when you're ready, ",
+    "i have a list for you. ", "don't forget the umbrella. ", "the streets are busy today. ",
+    "it's your first day, so ", "the inspection is today. ", "hi there! ", "good morning. ",
+    "i need money. ", "we ran out of coffee. ", "the client is waiting. ",
+    "your route for the evening: ", "to keep the neighbourhood safe, ",
+    "umm so basically ", "okay so ", "so yeah, ", "well, ", "you know what, ",
+    "little errand run: ", "shopping trip: ", "night patrol: ", "hey! ", "hello! ",
+    "i'd like you to ", "i'd love it if you could ", "could you please ", "if possible, ",
+)
+# A purpose or remark right after a place (filler): not itself a place.
+_AFTERTHOUGHTS = (
+    "to get some cash", "to pick up my order", "to grab lunch", "for a coffee",
+    "for the meeting", "to check the lights", "to say hi", "to buy some bread",
+    "so i can get money", "because i need stamps", "to take some pictures",
+    "to drop the letters", "to look around", "for a few minutes", "for a quick break",
+    "to recharge", "to meet my friend", "for the package", "with the groceries",
+    "and wave at the staff", "to see if it's open", "with your camera on",
+    "to check the doors", "for the keys", "to count the people", "for some fresh air",
+    "to pay the bill", "to return the jacket", "for a refill", "to fetch the mail",
+    "if it's open", "on your way", "as fast as you can", "carefully", "quietly",
+    "at a slow pace", "with the lights on", "for me", "for the team",
+    "(that one's mine)", "(the one with the sign)", "(you know the one)", "(my favourite)",
+    "- the usual one", ", like,", ", you know,", ", i guess,", "(it's important)",
+)
+# A remark after the whole task (filler; added as tokens, so it may hold the article "a").
+_CLOSINGS = (
+    " and report back", " and take some photos", ", that would be great", " if you don't mind",
+    " as soon as you can", ", thanks a lot", ". the battery should last", ", and be careful",
+    " the whole time", " the entire time", " all day long", " in a bit", ". have a nice day",
+    "? that's a big help", ". the boss will be happy", " for a while", ". much appreciated!",
+    ". i'll be waiting", ", and mind the traffic", ". good luck", " for the inspection",
+    ", then report to me", ". that's all for today", " and stay safe",
+    " - any order is fine", " - no rush", " - strictly in that order", " - that's it",
+    " - thanks!", ", like, forever", " over and over", " - no skipping",
+)
+# How often a command gets each framing.
+_FRAMING_RATES = {"errand": 0.12, "avoid": 0.3, "lead": 0.1, "afterthought": 0.1,
+                  "closing": 0.06}
 #: Longer commands are drawn again (joined utterances can get very long).
 MAX_TOKENS = 80
 
@@ -460,18 +541,34 @@ class SyntheticGenerator:
         if self.random.random() < 0.35:
             lifted = re.sub(r"\b(go to|visit)\b",
                             lambda _: self.random.choice(_MOTION_VERBS), lifted)
+        elif self.random.random() < _FRAMING_RATES["errand"] / 0.65:
+            frames = _WATCH_FRAMES if self.random.random() < 0.2 else _ERRAND_FRAMES
+            lifted = re.sub(r"\b(go to|visit)\b",
+                            lambda _: self.random.choice(frames), lifted, count=1)
+        if self.random.random() < _FRAMING_RATES["avoid"]:
+            lifted = re.sub(r"\b(avoid|avoiding|do not go to|don't go to|never go to)\b",
+                            lambda _: self.random.choice(_AVOID_FRAMES), lifted)
         roll = self.random.random()
         if roll < 0.12:
             lifted = self.random.choice(_PREFIXES) + lifted
         elif roll < 0.3:
             lifted = lifted + self.random.choice(_SUFFIXES)
+        closing = ""
+        if 0.3 <= roll < 0.3 + _FRAMING_RATES["closing"]:
+            closing = self.random.choice(_CLOSINGS)
+        lead = ""
+        if self.random.random() < _FRAMING_RATES["lead"]:
+            lead = self.random.choice(_CONTEXT_LEADS)
+        afterthought_symbol = ""
         pieces = _split_words(lifted)
         symbols = _symbols_of(lifted)
         fills = {symbol: self.referring_expression() for symbol in symbols}
+        if symbols and self.random.random() < _FRAMING_RATES["afterthought"]:
+            afterthought_symbol = self.random.choice(symbols)
         # Names with relation words are told apart by their capitals: keep those as written.
         casing = self.random.random()
-        tokens: list[str] = []
-        tags: list[str] = []
+        tokens: list[str] = re.findall(TOKEN_PATTERN, lead)
+        tags: list[str] = ["O"] * len(tokens)
         spans: list[tuple[int, int]] = []
         span_symbols: list[str] = []
         for index, piece in enumerate(pieces):
@@ -486,10 +583,18 @@ class SyntheticGenerator:
                         tokens.append(word)
                 spans.append((start, len(tokens)))
                 span_symbols.append(piece)
+                if piece == afterthought_symbol:  # once, after the symbol's first mention
+                    afterthought_symbol = ""
+                    words = re.findall(TOKEN_PATTERN, self.random.choice(_AFTERTHOUGHTS))
+                    tokens.extend(words)
+                    tags.extend("O" for _ in words)
             else:
                 words = re.findall(TOKEN_PATTERN, piece)
                 tokens.extend(words)
                 tags.extend("O" for _ in words)
+        words = re.findall(TOKEN_PATTERN, closing)
+        tokens.extend(words)
+        tags.extend("O" for _ in words)
         if casing > 0.9 and tokens:
             tokens[0] = tokens[0][:1].upper() + tokens[0][1:]
         return Example(tuple(tokens), tuple(spans), tuple(span_symbols), tuple(tags))

@@ -9,7 +9,7 @@ accuracy on the held-out commands, the whole recognizer's exact match on the han
 set, ``lang2ltl2_eval.srer.dev``) into ``--out`` (default: the runtime package's shipped model
 folder), and the held-out commands themselves (held-out lifted utterances filled with
 held-out cities' names and object nouns) to ``--held-out`` (default: this package's
-``data/held_out.jsonl``). One CPU thread; about ten minutes.
+``data/held_out.jsonl``). One CPU thread; about 13 minutes.
 """
 
 from __future__ import annotations
@@ -134,7 +134,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=DEFAULT_MODEL_PATH.parent)
     parser.add_argument("--held-out", type=Path, default=HELD_OUT_FILE,
                         help="where the held-out commands go (JSON lines)")
-    parser.add_argument("--train-commands", type=int, default=32000)
+    parser.add_argument("--train-commands", type=int, default=48000)
     parser.add_argument("--held-out-commands", type=int, default=1500)
     parser.add_argument("--epochs", type=int, default=5)
     parser.add_argument("--threads", type=int, default=1)
