@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 17516314664
+    nanoseconds: 15633719274
   files:
   - duration:
-      nanoseconds: 17516314664
+      nanoseconds: 15633719274
     message_count: 24
     path: grounding_regression.mcap
     starting_time:
-      nanoseconds_since_epoch: 1798035497863889291
+      nanoseconds_since_epoch: 1798066320757637294
   message_count: 24
   relative_file_paths:
   - grounding_regression.mcap
   ros_distro: jazzy
   starting_time:
-    nanoseconds_since_epoch: 1798035497863889291
+    nanoseconds_since_epoch: 1798066320757637294
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 8
