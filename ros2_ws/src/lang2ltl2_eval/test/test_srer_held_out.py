@@ -13,9 +13,9 @@ from lang2ltl2_grounding.core.srer import EmbeddedSpatialReferenceRecognizer
 
 #: Floor on whole-command exact span match over the committed held-out commands (held-out
 #: utterances x held-out cities' names and object nouns, with the generator's conversational
-#: framing since 2026-12-23: the tagger before it scored 0.739 on them, 0.905 on the set
-#: before); metrics.json has the measured value (0.876).
-HELD_OUT_EXACT_MATCH_FLOOR = 0.86
+#: framing and made-up relation phrases since 2026-12-23: the tagger before them scored 0.740
+#: on these, 0.905 on the set before); metrics.json has the measured value (0.901).
+HELD_OUT_EXACT_MATCH_FLOOR = 0.88
 HELD_OUT_SPAN_F1_FLOOR = 0.94
 
 

@@ -239,6 +239,9 @@ _UNLISTED_RELATIONS = (
     "on the western flank of", "at the northern tip of", "a little down from",
     "in the lee of", "round the corner from", "on the heels of", "just shy of",
 )
+# The prepositions that end a made-up relation phrase (``_unknown_relation_phrase``).
+_UNKNOWN_RELATION_ENDS = ("to", "from", "of", "under", "past", "by", "near", "over",
+                          "across", "beyond", "with", "at", "beside", "around", "toward")
 _FIGURELESS_RELATIONS = (
     "the {d} of", "the {d} side of", "the {d}ern side of", "the {d} end of", "the {d}ern part of",
 )
@@ -470,10 +473,27 @@ class SyntheticGenerator:
 
     def _relation_phrase(self) -> tuple[str, str]:
         """Return (relation phrase, canonical relation or "" for an unlisted one)."""
-        if self.random.random() < 0.06:
+        roll = self.random.random()
+        if roll < 0.06:
             return self.random.choice(_UNLISTED_RELATIONS), ""
+        if roll < 0.1:
+            return self._unknown_relation_phrase(), ""
         relation = self.random.choice(self.relations)
         return self.random.choice(self.phrases_by_relation[relation]), relation
+
+    def _unknown_relation_phrase(self) -> str:
+        """Return a relation phrase of words no list holds: made-up words, then a preposition.
+
+        Between a figure and a place, such words are still the figure's relation (for the
+        recognizer to map by embedding or refuse, naming them), never the task's own words:
+        read as those, "the cafe glorbed past the bank" would become two places to visit.
+        """
+        words = []
+        for _ in range(self.random.randint(1, 2)):
+            word = "".join(self.random.choice("bcdfghklmnprstvz") + self.random.choice("aeiou")
+                           for _ in range(self.random.randint(2, 4)))
+            words.append(word + self.random.choice(("", "", "ed", "ing", "ly", "s")))
+        return " ".join([*words, self.random.choice(_UNKNOWN_RELATION_ENDS)])
 
     def referring_expression(self) -> list[Piece]:
         """Return one random RE as role pieces; about 45% of them are spatial."""
