@@ -186,6 +186,23 @@ def test_recognizer_phenomena(recognizer: EmbeddedSpatialReferenceRecognizer, co
     assert _parts(recognizer, command) == parts
 
 
+@pytest.mark.parametrize("phrase", ["frobnicated to", "diagonally under", "two doors past",
+                                    "wibbled across from"])
+def test_words_between_a_figure_and_a_place_are_never_dropped(
+        recognizer: EmbeddedSpatialReferenceRecognizer, phrase: str) -> None:
+    """An unknown relation is mapped or refused with its words named, never left out."""
+    recognizer.use_landmark_names(["Panera Bread", "Citibank"])
+    try:
+        lifted = recognizer.recognize(f"go to the cafe {phrase} Panera Bread, then visit Citibank")
+    except UnsupportedCommandError as error:
+        assert phrase.split()[-1] in str(error) and "not" in str(error)
+    else:
+        first = lifted.predicates[0]
+        assert first.relation and first.grounds == ("Panera Bread",), lifted
+    finally:
+        recognizer.use_landmark_names([])
+
+
 def test_recognizer_refuses_an_unsupported_relation(
         recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
     with pytest.raises(UnsupportedCommandError, match="away from' .*not supported"):
