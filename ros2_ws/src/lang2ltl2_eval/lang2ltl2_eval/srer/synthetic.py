@@ -15,7 +15,9 @@ symbol gets the same RE everywhere. A quarter of the commands join two utterance
 expressions a command. Some commands get conversational framing whose noun phrases are no
 places (filler): an errand instead of "go to" ("pick up the parcel at"), other words for
 "avoid" and "visit" ("steer clear of", "keep an eye on"), a reason before the task, a purpose
-or aside after a place, a remark after the task (``_ERRAND_FRAMES`` and the tables after it).
+or aside after a place, a remark after the task (``_ERRAND_FRAMES`` and the tables after it);
+and some relations are made-up words before a preposition ("glorbed past"), still tagged as
+relation words.
 
 The held-out split holds out some lifted utterances, some cities' landmark names and some
 object nouns. The SRER dev set (``data/dev_commands.jsonl``) is written by hand, apart from
