@@ -1,7 +1,8 @@
 """Node-tier fixtures of the grounding package's tests.
 
 The network rule (own ROS_DOMAIN_ID per run, loopback-only Fast DDS, localhost discovery) is
-set for every test run by the repository's conftest.py before rclpy is imported.
+set for every test run by the repository's conftest.py before rclpy is imported; that file
+also gives the ``context`` fixture (a private rclpy context in the run's domain).
 """
 
 from __future__ import annotations
@@ -9,23 +10,13 @@ from __future__ import annotations
 import os
 import sys
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import pytest
-import rclpy
 
 # Helper modules of these tests (spg_city_support.py) import by name under importlib mode.
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-
-
-@pytest.fixture()
-def context() -> Iterator[rclpy.context.Context]:
-    """A private rclpy context in this test run's own domain."""
-    ctx = rclpy.context.Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ["ROS_DOMAIN_ID"]))
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
 
 
 def _call_service(client: Any, request: Any, timeout: float = 20.0) -> Any:
