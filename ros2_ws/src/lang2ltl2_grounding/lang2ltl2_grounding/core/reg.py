@@ -220,6 +220,8 @@ class LandmarkRanker:
         self._index_of = {landmark_id: index for index, landmark_id in enumerate(self._ids)}
         self.cache_hit: bool | None = None
         texts: list[list[str]] = []
+        #: Which view is the gated kind view (see KIND_VIEW_GATE), if any.
+        self._kind_view_index: int | None = None
         if self.landmarks:
             if text_mode in ("both", "text"):
                 texts.append([landmark.text() for landmark in self.landmarks])
@@ -230,10 +232,9 @@ class LandmarkRanker:
                               for landmark in self.landmarks])
                 # what it is alone: a name dilutes a kind ("the cafe" and the tea room
                 # "Yaya Tea Garden", amenity=cafe, against "Purple Dot Cafe", a restaurant)
+                self._kind_view_index = len(texts)
                 texts.append([_kind_view(landmark) for landmark in self.landmarks])
         self._views = self._embed_views(texts, cache)
-        #: Which view is the gated kind view (see KIND_VIEW_GATE), if any.
-        self._kind_view: int | None = 3 if text_mode == "both" and self.landmarks else None
         self._named: dict[str, list[int]] = {}
         for index, landmark in enumerate(self.landmarks):  # every text view holds the name
             key = _name_key(landmark.name)
@@ -281,9 +282,9 @@ class LandmarkRanker:
             return np.zeros(0, dtype=np.float32)
         query = self.embedder.embed([expression])[0]
         scores = [view @ query for view in self._views]
-        if self._kind_view is not None:
-            kind = scores[self._kind_view]
-            scores[self._kind_view] = np.where(kind >= KIND_VIEW_GATE, kind, 0.0)
+        if self._kind_view_index is not None:
+            kind = scores[self._kind_view_index]
+            scores[self._kind_view_index] = np.where(kind >= KIND_VIEW_GATE, kind, 0.0)
         best: np.ndarray = np.max(np.stack(scores), axis=0)
         named = self._named.get(_name_key(expression))
         if named:

@@ -52,8 +52,6 @@ IN_NAME, NAMED = 1, 2
 #: Words that join two places into a list ("X and Y"), and the articles that open a phrase.
 _CONJUNCTIONS = frozenset({"and", "or", "&", ","})
 _ARTICLES = frozenset({"the", "a", "an"})
-#: Temporal connectives (``roles.TEMPORAL_WORDS``): never a relation's words.
-_TEMPORAL = frozenset({"before", "after", "until", "then"})
 
 
 def _role_words() -> frozenset[str]:
@@ -89,7 +87,9 @@ class NameGazetteer:
         self._role_words = _role_words()
         #: Words that never go on a name's run: relation words, not the conjunctions (a
         #: list of names has its own rule).
-        self._after_name_words = self._role_words - _CONJUNCTIONS - _TEMPORAL
+        from lang2ltl2_grounding.core.srer.roles import TEMPORAL_WORDS
+
+        self._after_name_words = self._role_words - _CONJUNCTIONS - TEMPORAL_WORDS
         #: What may stand between a figure's name and its ground's name.
         self._between_names_words = self._after_name_words | _ARTICLES
         self.size = sum(len(found) for found in self._by_first.values())
