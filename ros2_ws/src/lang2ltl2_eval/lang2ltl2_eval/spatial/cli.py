@@ -157,7 +157,7 @@ def _run(args: argparse.Namespace) -> int:
 
     from lang2ltl2_eval.spatial import figures, report
     from lang2ltl2_eval.spatial.errors import EvaluationError
-    from lang2ltl2_eval.spatial.harness import EvalSettings, run_evaluation
+    from lang2ltl2_eval.spatial.harness import HANDWRITTEN_DIR, EvalSettings, run_evaluation
 
     if args.backend == "remote" and not (args.base_url and args.model):
         print("lang2ltl2 eval: --backend remote needs --base-url and --model", file=sys.stderr)
@@ -177,8 +177,7 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         run = run_evaluation(settings, progress=not args.no_progress, log=log,
-                             **({} if args.handwritten_dir is None
-                                else {"handwritten_dir": args.handwritten_dir}))
+                             handwritten_dir=args.handwritten_dir or HANDWRITTEN_DIR)
     except (EvaluationError, GroundingError) as error:
         print(f"lang2ltl2 eval: {error}", file=sys.stderr)
         return 2

@@ -24,7 +24,6 @@ from lang2ltl2_eval.spatial.scoring import CaseScorer
 from lang2ltl2_eval.spatial.steps import ABLATION_VARIANTS, MapSteps, StepFactory
 
 __all__ = [
-    "HANDWRITTEN_DEV_DIR",
     "HANDWRITTEN_DIR",
     "EvalRun",
     "EvalSettings",
@@ -36,9 +35,6 @@ __all__ = [
 
 #: Where hand-written cases live (``--handwritten``), one JSONL file per author or topic.
 HANDWRITTEN_DIR = Path(__file__).resolve().parent / "data" / "handwritten"
-#: The hand-written development set (``--handwritten-dir``): other authors, other maps,
-#: written to develop on, so that the set above stays a test.
-HANDWRITTEN_DEV_DIR = Path(__file__).resolve().parent / "data" / "handwritten_dev"
 
 
 @dataclass(frozen=True)
