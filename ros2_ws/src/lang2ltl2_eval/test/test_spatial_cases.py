@@ -249,6 +249,26 @@ def test_handwritten_checker(tmp_path, maps, indexes):
     assert case.groundings == {"a": "red_bicycle", "b": "blue_car"}
 
 
+def test_handwritten_truth_lifts_a_repeated_mention_of_a_figure():
+    from lang2ltl2_eval.spatial.handwritten import lift_truth
+
+    kiosk = {"text": "the kiosk east of the bank", "landmark": "k1", "figure": "the kiosk",
+             "relation": "east of", "grounds": [{"text": "the bank", "landmark": "b1"}]}
+    hotel = {"text": "the hotel", "landmark": "h1"}
+    command = ("Go to the kiosk east of the bank, then the hotel, and whenever you are at that "
+               "kiosk again, come back to the Kiosk.")
+    assert lift_truth(command, [kiosk, hotel], {"k1": "a", "h1": "b"}) == (
+        "Go to a, then b, and whenever you are at a again, come back to a.")
+    # A mention before the description, or one that two descriptions share, keeps its words.
+    other = dict(kiosk, text="the kiosk west of the park", landmark="k2",
+                 grounds=[{"text": "the park", "landmark": "p1"}])
+    both = "Visit the kiosk east of the bank and the kiosk west of the park, then the kiosk."
+    assert lift_truth(both, [kiosk, other], {"k1": "a", "k2": "b"}) == (
+        "Visit a and b, then the kiosk.")
+    assert lift_truth("Pass the kiosk, then the kiosk east of the bank.", [kiosk],
+                      {"k1": "a"}) == "Pass the kiosk, then a."
+
+
 def test_every_seed_uses_only_the_shipped_translator_s_held_out_commands(maps, indexes):
     from lang2ltl2_eval.lt.splits import utterance_split
     from lang2ltl2_eval.spatial.generate import SHIPPED_SPLIT_SEED

@@ -129,6 +129,37 @@ def test_the_letters_of_contractions_stay() -> None:
     assert lifted.lifted_command == "I'd like you to go to a, y'all"
 
 
+def _spans(command: str, *phrases: str) -> list[tuple[int, int]]:
+    spans, cursor = [], 0
+    for phrase in phrases:
+        start = command.index(phrase, cursor)
+        spans.append((start, start + len(phrase)))
+        cursor = start + len(phrase)
+    return spans
+
+
+def test_a_repeated_mention_of_a_figure_is_that_place() -> None:
+    command = ("go to the kiosk east of the bank, then the park, and whenever you are at that "
+               "kiosk, come back to the kiosk")
+    lifted = lift(command, _spans(command, "the kiosk east of the bank", "the park",
+                                  "that kiosk", "the kiosk"))
+    assert lifted.lifted_command == (
+        "go to a, then b, and whenever you are at a, come back to a")
+    assert _pairs(lifted) == [("a", "the kiosk east of the bank", "east of", "kiosk", ("bank",)),
+                              ("b", "the park", "", "the park", ())]
+
+
+def test_a_mention_two_figures_share_is_a_place_of_its_own() -> None:
+    command = "visit the kiosk east of the bank and the kiosk west of the park, then the kiosk"
+    lifted = lift(command, _spans(command, "the kiosk east of the bank",
+                                  "the kiosk west of the park", "the kiosk"))
+    assert lifted.lifted_command == "visit a and b, then c"
+    # A bare mention before any description is a place of its own too.
+    command = "pass the kiosk, then the kiosk east of the bank"
+    lifted = lift(command, _spans(command, "the kiosk", "the kiosk east of the bank"))
+    assert lifted.lifted_command == "pass a, then b"
+
+
 def test_relation_without_figure_is_a_place() -> None:
     command = "go to the left of the bank"
     lifted = lift(command, [(6, len(command))])

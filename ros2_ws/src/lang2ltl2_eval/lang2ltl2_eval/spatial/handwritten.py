@@ -15,7 +15,10 @@ files go to ``data/handwritten/`` (one JSONL per author and map). One object a l
 ``python -m lang2ltl2_eval.spatial.handwritten --map-listing CITY`` prints what an author gets;
 ``--check FILE --city CITY`` reports every problem of a file (it fixes nothing; exit 1 when
 there is one). ``load_handwritten`` turns a checked file into ``cases.EvalCase`` objects
-(lifted by replacing each expression's text with a symbol, in order of first mention).
+(lifted by replacing each expression's text with a symbol, in order of first mention; a later
+mention of a described place by its figure alone, "the kiosk" or "that kiosk" after "the kiosk
+east of the bank", is that place's symbol too, when no other expression has that figure:
+:func:`lift_truth`).
 
 The relation an author writes in their own words is read with ``phrasing.RELATION_PHRASINGS``
 (and the canonical names); one it does not know is reported as unchecked, not as wrong. Truth
@@ -234,6 +237,46 @@ def check_file(path: Path | str, semantic_map, city: str) -> tuple[list[str], li
     return problems, notes
 
 
+def _figure_words(figure: str) -> str:
+    words = " ".join(figure.lower().split())
+    return re.sub(r"^(the|a|an|that|this)\s+", "", words)
+
+
+def lift_truth(command: str, items: list[dict[str, Any]], symbol_of: dict[str, str]) -> str:
+    """Return the truth's lifted command: every mention of a place replaced by its symbol.
+
+    Each expression's text is replaced (longest first); then a later mention of a relational
+    expression's figure with "the", "that" or "this" ("come back to the kiosk" after "the
+    kiosk east of the bank") when exactly one expression has that figure. The formula names
+    the place at every mention, so the lifted command must too: before, such a mention kept
+    its words, and the truth's own lifted command could not be translated to its formula.
+    """
+    taken: list[tuple[int, int, str]] = []  # (start, end, symbol), never overlapping
+    for item in sorted(items, key=lambda e: -len(e["text"])):
+        for match in re.finditer(re.escape(item["text"]), command, flags=re.IGNORECASE):
+            if not any(s < match.end() and match.start() < e for s, e, _ in taken):
+                taken.append((match.start(), match.end(), symbol_of[item["landmark"]]))
+    figures = [_figure_words(str(item.get("figure", ""))) for item in items
+               if item.get("relation") and item.get("figure")]
+    for item in items:
+        figure = _figure_words(str(item.get("figure", "")))
+        if not item.get("relation") or not figure or figures.count(figure) != 1:
+            continue
+        symbol = symbol_of[item["landmark"]]
+        first_end = min((e for _, e, sym in taken if sym == symbol), default=None)
+        if first_end is None:
+            continue
+        mention = re.compile(rf"\b(?:the same|the|that|this)\s+{re.escape(figure)}\b",
+                             re.IGNORECASE)
+        for match in mention.finditer(command, first_end):
+            if not any(s < match.end() and match.start() < e for s, e, _ in taken):
+                taken.append((match.start(), match.end(), symbol))
+    lifted = command
+    for start, end, symbol in sorted(taken, reverse=True):
+        lifted = lifted[:start] + symbol + lifted[end:]
+    return lifted
+
+
 def load_handwritten(path: Path | str, semantic_map, city: str) -> list[EvalCase]:
     """Return the records of a checked file as cases; raise ValueError if it has problems."""
     from lang2ltl2_ltl.spot_adapter import rename_propositions
@@ -248,10 +291,7 @@ def load_handwritten(path: Path | str, semantic_map, city: str) -> list[EvalCase
         items = sorted(data["expressions"],
                        key=lambda e: data["command"].lower().find(e["text"].lower()))
         symbol_of = {e["landmark"]: _LIFT_SYMBOLS[i] for i, e in enumerate(items)}
-        lifted = data["command"]
-        for item in sorted(items, key=lambda e: -len(e["text"])):
-            lifted = re.sub(re.escape(item["text"]), symbol_of[item["landmark"]], lifted,
-                            flags=re.IGNORECASE)
+        lifted = lift_truth(data["command"], items, symbol_of)
         truths = []
         for item in items:
             relation = relation_of(item.get("relation", "")) or ""

@@ -3,7 +3,11 @@
 Symbols are given in order of first appearance (``a b c d h``, Lang2LTL's set). Two mentions
 of the same expression (same words, ignoring case and a leading article) get the same symbol,
 so "visit the bank at most twice, and go to the bank only after the park" lifts to "visit a at
-most twice, and go to a only after b". Outside the expressions, a standalone word that is a
+most twice, and go to a only after b". A later bare mention of a described place by its figure
+alone, with "the", "that" or "this" ("go to the kiosk east of the bank, then come back to the
+kiosk", "... whenever you are at that kiosk") is that place again and gets its symbol, when
+exactly one earlier expression has that figure (:func:`mention_key`); the predicates list each
+place once. Outside the expressions, a standalone word that is a
 symbol (the article "a": "take a left, then go to the bank") is written "an" (or left out, for
 b c d h), so the lifted command's symbols are exactly the expressions.
 
@@ -23,9 +27,11 @@ from lang2ltl2_grounding.core.errors import UnsupportedCommandError
 from lang2ltl2_grounding.core.srer.parser import ParsedExpression, parse_expression
 from lang2ltl2_grounding.core.types import LIFTED_SYMBOLS, LiftedCommand, SpatialPredicate
 
-__all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "validate_command"]
+__all__ = ["MAX_COMMAND_CHARACTERS", "expression_key", "lift", "mention_key", "validate_command"]
 
 _ARTICLES = ("the ", "a ", "an ")
+#: Words that open a repeated mention of a place described before ("that kiosk").
+_MENTION_DETERMINERS = ("the same ", "the ", "that ", "this ")
 #: A symbol letter standing alone: not a letter of a contraction ("I'd", "y'all").
 _SYMBOL_WORD = re.compile(r"(?<![\w'’])(" + "|".join(LIFTED_SYMBOLS) + r")(?![\w'’])",
                           re.IGNORECASE)
@@ -43,6 +49,29 @@ def expression_key(expression: str) -> str:
         if key.startswith(article) and len(key) > len(article):
             return key[len(article):]
     return key
+
+
+def mention_key(phrase: str) -> str:
+    """Return the words of a figure or bare mention without its determiner, lower case.
+
+    "the kiosk", "that kiosk", "this kiosk", "the same kiosk" and "kiosk" share "kiosk".
+    """
+    key = " ".join(phrase.lower().split())
+    for determiner in _MENTION_DETERMINERS:
+        if key.startswith(determiner) and len(key) > len(determiner):
+            return key[len(determiner):]
+    return key
+
+
+def _repeated_mention(parsed: ParsedExpression, predicates: Sequence[SpatialPredicate]
+                      ) -> str | None:
+    """Return the symbol a bare mention repeats: the one earlier relational figure it names."""
+    if parsed.relation or parsed.grounds:
+        return None
+    key = mention_key(parsed.figure)
+    same = [p.symbol for p in predicates
+            if p.relation and p.figure and mention_key(p.figure) == key]
+    return same[0] if len(same) == 1 else None
 
 
 def lift(command: str, spans: Sequence[tuple[int, int]],
@@ -79,16 +108,20 @@ def lift(command: str, spans: Sequence[tuple[int, int]],
             continue
         key = expression_key(expression)
         if key not in symbols:
-            if len(symbols) == len(LIFTED_SYMBOLS):
+            parsed = parse_of[(start, end)] or parse_expression(expression)
+            repeated = _repeated_mention(parsed, predicates)
+            if repeated is not None:
+                symbols[key] = repeated
+        if key not in symbols:
+            if len(set(symbols.values())) == len(LIFTED_SYMBOLS):
                 names = ", ".join(repr(p.expression) for p in predicates)
                 raise UnsupportedCommandError(
                     f"the command names more than {len(LIFTED_SYMBOLS)} places ({names}, "
                     f"{expression!r}, ...); Lang2LTL's symbol set has {len(LIFTED_SYMBOLS)}: "
                     "split it into several commands"
                 )
-            symbol = LIFTED_SYMBOLS[len(symbols)]
+            symbol = LIFTED_SYMBOLS[len(set(symbols.values()))]
             symbols[key] = symbol
-            parsed = parse_of[(start, end)] or parse_expression(expression)
             if parsed.relation and not all(parsed.grounds):
                 raise UnsupportedCommandError(
                     f"{expression!r} says {parsed.relation!r} but not of what; name the "
