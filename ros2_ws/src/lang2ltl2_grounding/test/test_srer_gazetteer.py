@@ -182,3 +182,20 @@ def test_an_and_inside_a_name_does_not_split_between(
         recognizer.use_landmark_names([])
     assert predicate.relation == "between"
     assert list(predicate.grounds) == ["Friends & Brgrs", "Kinopalatsi"]
+
+
+def test_a_relation_the_tagger_left_in_a_figure_is_read_outside_names(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    # The shipped tagger reads "the bank behind Kiila" here as one figure (without the names
+    # too); with the map's names, the words between the figure and the name are its relation.
+    command = ("Avoid the kiosk in front of Helsingin Pantti until you have been to the bank "
+               "behind Kiila.")
+    recognizer.use_landmark_names(["Helsingin Pantti", "Kiila", "Cafe by the Sea"])
+    try:
+        last = recognizer.recognize(command).predicates[-1]
+        name = recognizer.recognize("go to the cafe by the sea, then the bank").predicates[0]
+    finally:
+        recognizer.use_landmark_names([])
+    assert (last.figure, last.relation, last.grounds) == ("bank", "behind", ("Kiila",))
+    assert (name.figure, name.relation) == ("the cafe by the sea", "")  # a name stays whole
+    assert not recognizer.recognize(command).predicates[-1].relation  # the tagger alone

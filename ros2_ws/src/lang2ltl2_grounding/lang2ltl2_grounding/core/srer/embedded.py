@@ -12,7 +12,7 @@ import numpy as np
 from lang2ltl2_grounding.core.srer.gazetteer import CONTINUE, NameGazetteer
 from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
-from lang2ltl2_grounding.core.srer.parser import ParsedExpression
+from lang2ltl2_grounding.core.srer.parser import ParsedExpression, parse_expression
 from lang2ltl2_grounding.core.srer.relation_matcher import RelationMatcher
 from lang2ltl2_grounding.core.srer.roles import RoleExpression, canonical_relation
 from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
@@ -73,18 +73,20 @@ class EmbeddedSpatialReferenceRecognizer:
         self._gazetteer = gazetteer if gazetteer.size else None
 
     def _tag_many(self, commands: Sequence[str], batch_size: int = 128
-                  ) -> list[tuple[list[Token], list[RoleExpression], np.ndarray | None]]:
+                  ) -> list[tuple[list[Token], list[RoleExpression],
+                                  tuple[np.ndarray, np.ndarray] | None]]:
+        """Return each command's tokens, tagged expressions and gazetteer (links, name roles)."""
         tokenized = [tokenize(command) for command in commands]
         gazetteer = self._gazetteer
-        results: list[tuple[list[Token], list[RoleExpression], np.ndarray | None]] = []
+        results: list[tuple[list[Token], list[RoleExpression],
+                            tuple[np.ndarray, np.ndarray] | None]] = []
         for offset in range(0, len(tokenized), batch_size):
             batch = [[t.text for t in tokens] for tokens in tokenized[offset: offset + batch_size]]
             names = [None if gazetteer is None else gazetteer.constraints(words)
                      for words in batch]
             with self._lock:
                 found = self.tagger.predict_expressions(batch, names)
-            links = [None if found_names is None else found_names[0] for found_names in names]
-            results.extend(zip(tokenized[offset: offset + batch_size], found, links,
+            results.extend(zip(tokenized[offset: offset + batch_size], found, names,
                                strict=True))
         return results
 
@@ -112,18 +114,23 @@ class EmbeddedSpatialReferenceRecognizer:
         """Return :meth:`recognize` of each command, tagging them in batches (errors raise)."""
         texts = [validate_command(command) for command in commands]
         lifted = []
-        for text, (tokens, found, links) in zip(texts, self._tag_many(texts), strict=True):
+        for text, (tokens, found, names) in zip(texts, self._tag_many(texts), strict=True):
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
-            parses = [self._parse(text, tokens, expression, links) for expression in found]
+            parses = [self._parse(text, tokens, expression, names) for expression in found]
             lifted.append(lift(text, spans, parses))
         return lifted
 
     def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression,
-               links: np.ndarray | None = None) -> ParsedExpression:
-        """Return the relation / figure / grounds of one tagged expression."""
+               names: tuple[np.ndarray, np.ndarray] | None = None) -> ParsedExpression:
+        """Return the relation / figure / grounds of one tagged expression.
+
+        ``names``: the gazetteer's (links, name roles) of the command's tokens, if any.
+        """
         start, end = expression.span
+        links = None if names is None else names[0]
         if not expression.relation:
-            return ParsedExpression("", _substring(text, tokens, start, end), ())
+            return _relation_outside_names(text, tokens, expression, names) or ParsedExpression(
+                "", _substring(text, tokens, start, end), ())
         phrase = " ".join(tokens[p].text for p in expression.relation).replace(" - ", "-")
         grounds = [(s, e) for s, e in expression.grounds]
         listed = canonical_relation(phrase, READ_RELATION_PHRASES)
@@ -141,6 +148,36 @@ class EmbeddedSpatialReferenceRecognizer:
         return ParsedExpression(
             relation, figure,
             tuple(_strip_article(_substring(text, tokens, s, e)) for s, e in grounds))
+
+
+def _relation_outside_names(text: str, tokens: Sequence[Token], expression: RoleExpression,
+                            names: tuple[np.ndarray, np.ndarray] | None
+                            ) -> ParsedExpression | None:
+    """Return the parser's reading of an expression the tagger gave no relation, or None.
+
+    Only with the map's names: "the bank behind Kiila", tagged as one figure, is read by
+    :func:`~lang2ltl2_grounding.core.srer.parser.parse_expression` when the words between its
+    figure and its ground lie outside every name the map knows, so "Cafe by the Sea" (a name)
+    stays one figure. Without names the tagger's reading stands: a name cannot be told apart.
+    """
+    if names is None:
+        return None
+    start, end = expression.span
+    whole = _substring(text, tokens, start, end)
+    parsed = parse_expression(whole)
+    if not parsed.relation or not parsed.figure or not all(parsed.grounds):
+        return None
+    offset = tokens[start].start
+    figure_end = whole.find(parsed.figure) + len(parsed.figure)
+    ground_start = whole.find(parsed.grounds[0], figure_end)
+    if figure_end < len(parsed.figure) or ground_start < 0:
+        return None
+    _, roles = names
+    for position in range(start, end):
+        inside = offset + figure_end <= tokens[position].start < offset + ground_start
+        if inside and roles[position]:
+            return None  # the relation's words belong to a name
+    return parsed
 
 
 def _substring(text: str, tokens: Sequence[Token], start: int, end: int) -> str:
