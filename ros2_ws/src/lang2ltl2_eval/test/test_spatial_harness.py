@@ -316,6 +316,22 @@ def test_memo_translator_keeps_refusals() -> None:
 # ------------------------------------------------------------------------- report and files
 
 
+def test_the_drawn_captions_upper_bound_adds_a_caption_to_image_only_objects_alone() -> None:
+    from lang2ltl2_eval.spatial.steps import DRAWN_CAPTION_SOURCE, _strip_landmarks
+    from semantic_map.core.render_images import DrawnFacts
+
+    bike = Landmark("red_bicycle", "", {}, 1.0, 2.0, "w1")
+    shop = Landmark("panera", "Panera Bread", {"amenity": "cafe"}, 3.0, 4.0, "w2")
+    drawn = {"red_bicycle": DrawnFacts("object", "red", "bicycle"),
+             "panera": DrawnFacts("storefront", "yellow", sign_text="Panera Bread")}
+    kept = {lm.id: lm for lm in _strip_landmarks([bike, shop], "drawn_captions", drawn)}
+    (caption,) = kept["red_bicycle"].captions
+    assert (caption.text, caption.source) == ("A red bicycle on the sidewalk.",
+                                             DRAWN_CAPTION_SOURCE)
+    assert kept["panera"] == shop
+    assert _strip_landmarks([bike], "drawn_captions", {}) == [bike]  # a map nobody drew
+
+
 def test_a_failure_file_line_round_trips(tmp_path: Path) -> None:
     run = _fake_run(tmp_path)
     paths = report.write_failure_files(tmp_path / "out", run.cases, run.outcomes)

@@ -265,7 +265,11 @@ def table1_markdown(summary: Mapping[str, Any], command: str, date: str, commit:
         notes += ["", "Landmark-text ablation (REG and the full system re-run per variant, all "
                   "maps pooled; `both` is the system as shipped, `text` / `description` the "
                   "ranker's other text modes, both still with captions; `osm_only`: every "
-                  "caption removed; `captions_only`: names and tags removed):", "",
+                  "caption removed; `captions_only`: names and tags removed; "
+                  "`drawn_captions`, an upper bound and no offline result: the shipped texts "
+                  "plus, for each image-only "
+                  "object, the caption a perfect remote captioner would write, from the "
+                  "builder's record of what it drew):", "",
                   "| variant | REG top-10 | Full system |", "| --- | --- | --- |"]
         for variant in ablation["variants"]:
             values = ablation["overall"][variant]

@@ -22,7 +22,8 @@ from typing import Any
 from lang2ltl2_grounding.core.errors import GroundingError
 from lang2ltl2_grounding.core.pipeline import GroundingPipeline
 from lang2ltl2_grounding.core.types import LiftedCommand, Translation
-from semantic_map.core.model import Landmark, SemanticMap
+from semantic_map.core.model import Caption, Landmark, SemanticMap
+from semantic_map.core.render_images import OBJECT_KINDS
 
 __all__ = ["ABLATION_VARIANTS", "MapSteps", "MemoRecognizer", "MemoTranslator", "StepFactory"]
 
@@ -30,13 +31,20 @@ __all__ = ["ABLATION_VARIANTS", "MapSteps", "MemoRecognizer", "MemoTranslator", 
 #: "both" is the system as shipped; "text" and "description" are the ranker's other text modes
 #: (both still embed captions); "osm_only" drops every caption (the paper's OSM text only),
 #: "captions_only" drops names and tags and embeds the captions alone (the paper's captions).
+#: "drawn_captions" is an upper bound, not an offline result: the shipped texts plus, for each
+#: image-only object, the caption a perfect remote captioner would write ("A red car on the
+#: sidewalk."), made from the city builder's record of what it drew (the evaluation's truth),
+#: so it measures what the category that no offline model reads is worth.
 ABLATION_VARIANTS: dict[str, tuple[str, str]] = {
     "both": ("both", "all"),
     "text": ("text", "all"),
     "description": ("description", "all"),
     "osm_only": ("both", "no_captions"),
     "captions_only": ("text", "captions"),
+    "drawn_captions": ("both", "drawn_captions"),
 }
+#: The source of the upper bound's captions (never a captioner's).
+DRAWN_CAPTION_SOURCE = "oracle:builder-record"
 
 
 class MemoRecognizer:
@@ -114,10 +122,27 @@ class MemoTranslator:
         return answer
 
 
-def _strip_landmarks(landmarks: Iterable[Landmark], kept: str) -> list[Landmark]:
-    """Return the landmarks with only the data of an ablation variant (ids and places kept)."""
+def _drawn_caption(facts: Any) -> Caption:
+    """Return the caption a perfect captioner would give an object the builder drew."""
+    words = f"{facts.colour} {OBJECT_KINDS[facts.object_kind]}"
+    article = "An" if words[0] in "aeiou" else "A"
+    return Caption(f"{article} {words} on the sidewalk.", DRAWN_CAPTION_SOURCE)
+
+
+def _strip_landmarks(landmarks: Iterable[Landmark], kept: str,
+                     drawn: dict[str, Any] | None = None) -> list[Landmark]:
+    """Return the landmarks with only the data of an ablation variant (ids and places kept).
+
+    ``drawn``: the builder's record per landmark id (``semantic_map.core.cities.drawn_facts``),
+    read by the "drawn_captions" variant only.
+    """
     if kept == "all":
         return list(landmarks)
+    if kept == "drawn_captions":
+        objects = {i: f for i, f in (drawn or {}).items() if f.image_kind == "object"}
+        return [replace(landmark, captions=(*landmark.captions, _drawn_caption(objects[i])))
+                if i in objects and not landmark.name else landmark
+                for i, landmark in ((lm.id, lm) for lm in landmarks)]
     if kept == "no_captions":
         return [replace(landmark, captions=()) for landmark in landmarks]
     if kept == "captions":
@@ -160,7 +185,9 @@ class MapSteps:
             from lang2ltl2_grounding.core.reg import LandmarkRanker
 
             text_mode, kept = ABLATION_VARIANTS[variant]
-            landmarks = _strip_landmarks(self.semantic_map.landmarks.values(), kept)
+            landmarks = _strip_landmarks(self.semantic_map.landmarks.values(), kept,
+                                         _builder_record(self.city) if kept == "drawn_captions"
+                                         else None)
             self._variant_rankers[variant] = LandmarkRanker(
                 landmarks, self.embedder, map_name=self.semantic_map.name, text_mode=text_mode,
                 cache=open_embedding_cache())
@@ -181,6 +208,17 @@ class MapSteps:
             grounder.scorer = ranker
             pipeline = replace(pipeline, grounder=grounder)
         return pipeline
+
+
+def _builder_record(city: str) -> dict[str, Any]:
+    """Return what the builder drew per landmark of ``city``; {} for a map it did not draw."""
+    from semantic_map.core.cities import drawn_facts
+    from semantic_map.core.errors import MapBuildError
+
+    try:
+        return drawn_facts(city)
+    except MapBuildError:
+        return {}
 
 
 class StepFactory:
