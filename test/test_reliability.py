@@ -15,6 +15,7 @@ graph, which is READY again when they finish.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import sys
 import threading
@@ -44,6 +45,8 @@ ANSWER_BOUND_S = 45.0
 COMMAND_PERIOD_S = 0.25
 LEASE_S = 4.0
 SOAK_CLIENTS, SOAK_CALLS = 8, 25
+#: How the grounding node logs each answer it gives (a result or a refusal).
+ANSWER_LOG_LINE = re.compile(r"\]: (?:grounded|cannot ground|internal error grounding) ")
 
 
 @pytest.fixture(scope="module")
@@ -56,10 +59,21 @@ def answers(graph: RunningGraph) -> Iterator[TopicRecorder]:
 def test_eight_clients_every_call_answered(graph: RunningGraph) -> None:
     from soak_ros import soak
 
+    grounding_log = graph.log_dir / "grounding.log"
+    log_start = grounding_log.stat().st_size if grounding_log.exists() else 0
     result = soak(SOAK_CLIENTS, SOAK_CALLS, call_timeout_s=ANSWER_TIMEOUT_S)
     print(f"\nsoak {SOAK_CLIENTS} x {SOAK_CALLS}: {result.report()}")
     assert result.calls == SOAK_CLIENTS * SOAK_CALLS
-    assert not result.lost, result.lost[:5]
+    # Rare (2 of 200 once in a fresh clone, not reproduced in 5,600 soak calls since): the
+    # grounding node's count of answers tells a response lost on the way back from a request
+    # that never reached it (each answer is one "grounded", "cannot ground" or "internal
+    # error grounding" line).
+    log = grounding_log.read_bytes()[log_start:].decode(errors="replace")
+    answered_by_node = len(re.findall(ANSWER_LOG_LINE, log))
+    assert not result.lost, (
+        f"lost {len(result.lost)}: {result.lost[:5]}; the grounding node answered "
+        f"{answered_by_node} calls (warm-up included) of the soak's "
+        f"{result.calls + SOAK_CLIENTS + result.warm_up_resends}\n{graph.logs()}")
     assert len(result.latencies_ms) == result.calls
 
 
