@@ -61,6 +61,15 @@ def test_relations_are_compared_canonically() -> None:
     assert canonical_relation("floating above") == "floating above"
 
 
+def test_the_near_family_is_one_relation_and_the_others_stay_apart() -> None:
+    from lang2ltl2_eval.spatial.metrics import same_relation
+
+    assert same_relation("by", "near") and same_relation("right by", "close to")
+    assert same_relation("beside", "next to") and same_relation("across from", "opposite to")
+    assert not same_relation("by", "at") and not same_relation("near", "north of")
+    assert not same_relation("left of", "right of") and not same_relation("by", "")
+
+
 def _truth(symbol: str, text: str, relation: str = "", figure: str = "",
            grounds: tuple[str, ...] = ()) -> ExpressionTruth:
     return ExpressionTruth(symbol=symbol, text=text, relation=relation, figure=figure or text,

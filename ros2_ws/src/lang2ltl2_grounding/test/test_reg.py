@@ -18,7 +18,7 @@ from lang2ltl2_grounding.core.embeddings import (
     make_embedder,
 )
 from lang2ltl2_grounding.core.errors import NoLandmarkMatchError, RemoteBackendError
-from lang2ltl2_grounding.core.reg import LandmarkRanker, landmark_description
+from lang2ltl2_grounding.core.reg import LandmarkRanker, landmark_description, landmark_kind
 from lang2ltl2_grounding.core.remote_http import OpenAICompatibleClient, RemoteOptions
 from semantic_map.core.model import Caption, Landmark
 
@@ -148,6 +148,18 @@ def test_a_phrase_that_is_a_name_ranks_that_landmark_first(
         assert (best.landmark_id, best.score) == (expected, 1.0), phrase
     assert ranker.score_landmarks("kirjatalo", ["kirjatalo"]) == {"kirjatalo": 1.0}
     assert ranker.rank("a bookshop")[0].score < 1.0  # a kind, not a name
+
+
+def test_a_trade_s_shop_is_found_by_the_shop_and_by_the_trade(
+        embedder: SentenceTransformerEmbedder) -> None:
+    butcher = Landmark("lihakauppa", "Hakaniemen Lihakauppa", {"shop": "butcher"}, 0, 0, "w")
+    kitchen = Landmark("astiataivas", "Astiataivas.fi", {"shop": "kitchen"}, 5, 0, "w")
+    florist = Landmark("kukka", "Kukkakauppa Iris", {"shop": "florist"}, 9, 0, "w")
+    assert [landmark_kind(lm) for lm in (butcher, kitchen)] == ["butcher shop", "kitchen shop"]
+    ranker = LandmarkRanker([kitchen, butcher, florist], embedder)
+    for phrase, expected in [("the butcher shop", "lihakauppa"), ("the butcher", "lihakauppa"),
+                             ("the flower shop", "kukka"), ("the florist", "kukka")]:
+        assert ranker.rank(phrase)[0].landmark_id == expected, phrase
 
 
 def test_empty_map_and_empty_phrase(embedder: SentenceTransformerEmbedder) -> None:

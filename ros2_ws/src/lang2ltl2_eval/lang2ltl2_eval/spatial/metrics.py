@@ -7,7 +7,9 @@ the tests can check them on hand-made outcomes.
 Exact match of SRER (``srer``): the recognizer's predicates, in order, equal the truth's, and
 the lifted command has the truth's symbols in the same places. Two predicates are equal when
 their relations are the same canonical relation (:func:`canonical_relation`:
-``lookup_relation``, "across from" -> "opposite to") and their figure and ground phrases are
+``lookup_relation``, "across from" -> "opposite to"), or two of the near family, which SPG
+grounds with one geometry (:func:`same_relation`: "the nightclub by Klaus K" said, "near"
+meant), and their figure and ground phrases are
 equal after :func:`normalize_phrase`; for an expression without a relation the figure is the
 whole expression when no figure is given. Symbol letters are a naming, not an answer: the
 recognizer names symbols in order of appearance (a, b, c...), while a generated case keeps the
@@ -36,7 +38,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from lang2ltl2_grounding.core.relations import lookup_relation
+from lang2ltl2_grounding.core.relations import NEAR_RELATIONS, lookup_relation
 
 __all__ = [
     "CASE_METRICS",
@@ -52,6 +54,7 @@ __all__ = [
     "normalize_phrase",
     "predicate_matches",
     "predicates_match",
+    "same_relation",
     "seed_accuracy",
     "srer_matches",
     "summarize",
@@ -93,6 +96,16 @@ def canonical_relation(relation: str) -> str:
     return lookup_relation(text) or text
 
 
+def same_relation(relation: str, truth_relation: str) -> bool:
+    """Return whether two relation phrasings are one predicate (module docstring).
+
+    The same canonical relation, or two of the near family (``NEAR_RELATIONS``: near, next
+    to, adjacent to, close to, by), which are one geometry, a distance test only.
+    """
+    first, second = canonical_relation(relation), canonical_relation(truth_relation)
+    return first == second or (first in NEAR_RELATIONS and second in NEAR_RELATIONS)
+
+
 def normalize_lifted(lifted_command: str, symbols: Iterable[str]) -> str:
     """Return a lifted command as compared: lower case, words only, no "the"/"an" before a symbol.
 
@@ -122,7 +135,7 @@ def predicate_matches(
     truth_relation: str, truth_figure: str, truth_grounds: Sequence[str], truth_text: str,
 ) -> bool:
     """Return whether one recognized predicate equals its truth (module docstring's rule)."""
-    if canonical_relation(relation) != canonical_relation(truth_relation):
+    if not same_relation(relation, truth_relation):
         return False
     if normalize_phrase(_figure_phrase(relation, figure, expression)) != normalize_phrase(
             _figure_phrase(truth_relation, truth_figure, truth_text)):

@@ -85,10 +85,13 @@ _ROAD_CLASSES = frozenset({
 })
 _PLACE_WORDS = frozenset({
     "shop", "store", "market", "supermarket", "mall", "bakery", "kiosk", "centre", "center",
-    "boutique", "outlet", "pharmacy", "chemist", "hairdresser", "butcher", "florist",
-    "optician", "greengrocer", "newsagent", "office", "agency", "agent", "studio", "salon",
+    "boutique", "outlet", "pharmacy", "office", "agency", "agent", "studio", "salon",
     "parlour", "parlor", "gallery", "dealer", "laundry", "bar", "workshop",
 })
+# Not among them: the shop values that name the trade's person (butcher, florist, optician,
+# greengrocer, newsagent, chemist, hairdresser). Their kind is "<trade> shop", which "the
+# butcher shop" matches at 0.96 and "the butcher" still at 0.76; as "a butcher", a kitchen
+# shop tied with it for "the butcher shop" (0.71).
 
 
 def _words(value: str) -> str:

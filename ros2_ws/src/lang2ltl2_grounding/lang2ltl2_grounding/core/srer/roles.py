@@ -71,6 +71,18 @@ _RELATION = np.array([tag[2:] == "R" for tag in ROLE_TAGS])
 #: as "in front of") it became one place in front of another. "in front of" says the spatial
 #: sense.
 TEMPORAL_WORDS = frozenset({"before", "after", "until", "then"})
+#: Words that are never part of a place outside a map name: negations and auxiliaries ("dont
+#: go into Starbucks", "don't ever go to ..."), and sign-offs ("the butcher shop pls").
+NEVER_PLACE_WORDS = frozenset({
+    "don't", "dont", "doesn't", "doesnt", "won't", "wont", "can't", "cant", "cannot",
+    "shouldn't", "shouldnt", "mustn't", "mustnt", "isn't", "never", "please", "pls", "plz",
+    "thanks", "thx", "thanx", "asap",
+})
+#: Words before a full stop that make it an abbreviation, not a sentence end ("St. Paul").
+ABBREVIATIONS = frozenset({
+    "st", "dr", "mt", "mr", "mrs", "ms", "jr", "sr", "ave", "rd", "blvd", "co", "inc", "ltd",
+    "no", "vs", "ft", "sq", "pl", "hwy", "etc", "dept", "univ", "bros", "corp", "intl",
+})
 #: Words a noun phrase never ends with: a figure or a ground never stops on one ("the frame
 #: shop down by Pentik and ...", "north of O'Malleys the ...").
 DANGLING_WORDS = frozenset({"the", "a", "an", "and", "or", "of"})
@@ -135,9 +147,10 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     too. ``tokens`` (the words): a temporal connective (:data:`TEMPORAL_WORDS`) never gets a
     relation tag, a figure or ground run never ends on a :data:`DANGLING_WORDS` word outside a
     name, "to the <side> of" (:data:`SIDE_WORDS`) right after a figure or ground is its
-    relation, and a question or exclamation mark (or a full stop ending the command) outside a
-    name is outside every expression. A sequence of figures and ``O`` always remains, so a best
-    sequence always exists.
+    relation, and a sentence end outside a name (a question or exclamation mark, a semicolon,
+    a full stop ending the command or before a capitalized word, not after an abbreviation)
+    and a :data:`NEVER_PLACE_WORDS` word outside a name are outside every expression. A
+    sequence of figures and ``O`` always remains, so a best sequence always exists.
     """
     length = log_probabilities.shape[0]
     if length == 0:
@@ -149,11 +162,14 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
                 for index, word in enumerate(words)] + [False] * (length - len(words))
     temporal = np.array([index for index, word in enumerate(words) if word in TEMPORAL_WORDS],
                         dtype=np.int64)
-    # A question or exclamation mark, or a full stop ending the command, outside a name:
-    # no expression goes on over the end of a sentence ("... Royal Palace Hotel? Bagels").
+    # A question or exclamation mark, a semicolon, or a full stop ending the command or
+    # followed by a capitalized word (not after an abbreviation), outside a name: no
+    # expression goes on over the end of a sentence ("... Royal Palace Hotel? Bagels", "east
+    # of Iso Fusion. Don't ..."). Negations, auxiliaries and sign-offs are never in a place.
     sentence_ends = np.array([index for index, word in enumerate(words)
-                              if outside_names[index] and (word in ("?", "!") or (
-                                  word == "." and index == len(words) - 1))], dtype=np.int64)
+                              if outside_names[index] and (
+                                  word in ("?", "!", ";") or word in NEVER_PLACE_WORDS
+                                  or _ends_sentence(tokens or [], index))], dtype=np.int64)
     side_to = [word == "to" and index + 2 < len(words) and words[index + 1] == "the"
                and words[index + 2] in SIDE_WORDS for index, word in enumerate(words)]
     side_to += [False] * (length - len(side_to))
@@ -188,6 +204,17 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
         tags.append(int(back[position, tags[-1]]))
     tags.reverse()
     return tags
+
+
+def _ends_sentence(tokens: Sequence[str], index: int) -> bool:
+    """Return whether token ``index`` is a full stop that ends a sentence (see decode_tags)."""
+    if tokens[index] != ".":
+        return False
+    if index == len(tokens) - 1:
+        return True
+    before = tokens[index - 1].lower() if index else ""
+    after = tokens[index + 1]
+    return (len(before) > 1 and before not in ABBREVIATIONS and after[:1].isupper())
 
 
 @dataclass(frozen=True)
