@@ -222,3 +222,16 @@ def test_cores_do_not_import_rclpy(module: str) -> None:
             "bad = [m for m in sys.modules if m == 'rclpy' or m.endswith('_msgs')]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+def test_a_verb_opening_the_command_is_not_a_place(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    lifted = recognizer.recognize(
+        "loop red pelican music, the sports shop and westwoods village square. forever.")
+    assert lifted.lifted_command == "loop a, b and c. forever."
+    # A name that opens the command stays a place (the map's names, or not a verb).
+    recognizer.use_landmark_names(["Loop"])
+    try:
+        assert len(recognizer.recognize("Loop Starbucks and the bank").predicates) == 3
+    finally:
+        recognizer.use_landmark_names([])

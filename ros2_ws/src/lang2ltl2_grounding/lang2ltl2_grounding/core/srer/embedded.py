@@ -115,6 +115,7 @@ class EmbeddedSpatialReferenceRecognizer:
         texts = [validate_command(command) for command in commands]
         lifted = []
         for text, (tokens, found, names) in zip(texts, self._tag_many(texts), strict=True):
+            found = _without_leading_verb(tokens, found, names)
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
             parses = [self._parse(text, tokens, expression, names) for expression in found]
             lifted.append(lift(text, spans, parses))
@@ -148,6 +149,24 @@ class EmbeddedSpatialReferenceRecognizer:
         return ParsedExpression(
             relation, figure,
             tuple(_strip_article(_substring(text, tokens, s, e)) for s, e in grounds))
+
+
+def _without_leading_verb(tokens: Sequence[Token], found: list[RoleExpression],
+                          names: tuple[np.ndarray, np.ndarray] | None) -> list[RoleExpression]:
+    """Drop a one-word "place" that opens the command right before another: the verb.
+
+    "loop red pelican music, the sports shop and ..." is tagged "loop" | "red pelican music"
+    | ...; a command's first word, a verb by the lexicon (``acceptance.is_verb``), outside
+    every map name, with the next expression starting right after it, is the imperative.
+    """
+    from lang2ltl2_grounding.core.acceptance import is_verb
+
+    if len(found) < 2 or found[0].span != (0, 1) or found[1].span[0] != 1:
+        return found
+    word = tokens[0].text
+    if (names is not None and names[1][0]) or not word.isalpha() or not is_verb(word.lower()):
+        return found
+    return found[1:]
 
 
 def _relation_outside_names(text: str, tokens: Sequence[Token], expression: RoleExpression,
