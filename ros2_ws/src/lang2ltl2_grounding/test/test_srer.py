@@ -235,3 +235,35 @@ def test_a_verb_opening_the_command_is_not_a_place(
         assert len(recognizer.recognize("Loop Starbucks and the bank").predicates) == 3
     finally:
         recognizer.use_landmark_names([])
+
+
+@pytest.mark.parametrize(("command", "lifted", "figures"), [
+    # texting shorthand is read spelled out ("n" and, "til" until, "2" to before an article)
+    ("pls patrol the yellow bicycle n the bus stop, just keep going back n forth til i say stop",
+     "pls patrol a n b, just keep going back n forth til i say stop",
+     ["the yellow bicycle", "the bus stop"]),
+    ("go 2 the car next to the red bicycle then the bus stop west of the bank thx",
+     "go 2 a then b thx", ["car", "bus stop"]),
+    # a day is no place; the speaker ("I ... of it") is no place
+    ("Tonight I need you to watch the bank and the cafe", "Tonight I need you to watch a and b",
+     ["the bank", "the cafe"]),
+    ("go to the cafe across from the bank, I mean on the far side of it, then the park",
+     "go to a, I mean on the far side of it, then b", ["cafe", "the park"]),
+    # "<description> called <name>" is the name
+    ("go to the sushi place called Ruk Sushi, then the bus stop", "go to a, then b",
+     ["Ruk Sushi", "the bus stop"]),
+    ("there's a pizza place named Domino's, go there", "there's a, go there", ["Domino's"]),
+])
+def test_words_of_people_and_times_are_no_places(
+        recognizer: EmbeddedSpatialReferenceRecognizer, command: str, lifted: str,
+        figures: list[str]) -> None:
+    result = recognizer.recognize(command)
+    assert result.lifted_command == lifted
+    assert [p.figure for p in result.predicates] == figures
+
+
+def test_a_pronoun_ground_keeps_its_relation(
+        recognizer: EmbeddedSpatialReferenceRecognizer) -> None:
+    # "near it" is read as a relation, for REG to refuse "it" with a reason, never dropped.
+    (_, bank) = recognizer.recognize("go to the cafe and then the bank near it").predicates
+    assert (bank.figure, bank.relation, bank.grounds) == ("bank", "near", ("it",))

@@ -14,9 +14,9 @@ from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
 from lang2ltl2_grounding.core.srer.parser import ParsedExpression, parse_expression
 from lang2ltl2_grounding.core.srer.relation_matcher import RelationMatcher
-from lang2ltl2_grounding.core.srer.roles import RoleExpression, canonical_relation
+from lang2ltl2_grounding.core.srer.roles import PRONOUNS, RoleExpression, canonical_relation
 from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
-from lang2ltl2_grounding.core.srer.text import Token, tokenize
+from lang2ltl2_grounding.core.srer.text import Token, reading_words, tokenize
 from lang2ltl2_grounding.core.types import LiftedCommand
 
 if TYPE_CHECKING:
@@ -85,7 +85,8 @@ class EmbeddedSpatialReferenceRecognizer:
             names = [None if gazetteer is None else gazetteer.constraints(words)
                      for words in batch]
             with self._lock:
-                found = self.tagger.predict_expressions(batch, names)
+                found = self.tagger.predict_expressions(
+                    [reading_words(words) for words in batch], names)
             results.extend(zip(tokenized[offset: offset + batch_size], found, names,
                                strict=True))
         return results
@@ -115,10 +116,11 @@ class EmbeddedSpatialReferenceRecognizer:
         texts = [validate_command(command) for command in commands]
         lifted = []
         for text, (tokens, found, names) in zip(texts, self._tag_many(texts), strict=True):
-            found = _without_leading_verb(tokens, found, names)
+            found = [e for e in _without_leading_verb(tokens, found, names)
+                     if not _speaker_figure(tokens, e)]
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
             parses = [self._parse(text, tokens, expression, names) for expression in found]
-            lifted.append(lift(text, spans, parses))
+            lifted.append(lift(text, *_named_places(text, spans, parses)))
         return lifted
 
     def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression,
@@ -134,6 +136,8 @@ class EmbeddedSpatialReferenceRecognizer:
                 "", _substring(text, tokens, start, end), ())
         phrase = " ".join(tokens[p].text for p in expression.relation).replace(" - ", "-")
         grounds = [(s, e) for s, e in expression.grounds]
+        if phrase.lower() in _NAMING_WORDS and len(grounds) == 1:  # "a pizza place named X"
+            return ParsedExpression("", _substring(text, tokens, *grounds[0]), ())
         listed = canonical_relation(phrase, READ_RELATION_PHRASES)
         if listed == "between" and len(grounds) == 1:
             grounds = _split_at_and(tokens, *grounds[0], links) or grounds
@@ -149,6 +153,37 @@ class EmbeddedSpatialReferenceRecognizer:
         return ParsedExpression(
             relation, figure,
             tuple(_strip_article(_substring(text, tokens, s, e)) for s, e in grounds))
+
+
+#: Grounds that point back instead of naming ("near it").
+_GROUND_PRONOUNS = frozenset({"it", "them", "this", "that", "there", "here", "this one",
+                              "that one"})
+#: Words between a description and the name it introduces ("the sushi place called Ruk").
+_NAMING_WORDS = frozenset({"called", "named", "known as", "by the name of"})
+
+
+def _named_places(text: str, spans: list[tuple[int, int]], parses: list[ParsedExpression]
+                  ) -> tuple[list[tuple[int, int]], list[ParsedExpression]]:
+    """Join "<description> called <name>" into one place, the name (its parse stands)."""
+    joined_spans: list[tuple[int, int]] = []
+    joined_parses: list[ParsedExpression] = []
+    for span, parsed in zip(spans, parses, strict=True):
+        if joined_spans and not parsed.relation and " ".join(
+                text[joined_spans[-1][1]:span[0]].lower().split()) in _NAMING_WORDS:
+            joined_spans[-1] = (joined_spans[-1][0], span[1])
+            joined_parses[-1] = parsed
+            continue
+        joined_spans.append(span)
+        joined_parses.append(parsed)
+    return joined_spans, joined_parses
+
+
+def _speaker_figure(tokens: Sequence[Token], expression: RoleExpression) -> bool:
+    """Return whether a relational expression's figure is a personal pronoun ("I ... of it")."""
+    if expression.figure is None or not expression.relation:
+        return False
+    start, end = expression.figure
+    return end - start == 1 and tokens[start].text.lower() in PRONOUNS
 
 
 def _without_leading_verb(tokens: Sequence[Token], found: list[RoleExpression],
@@ -177,15 +212,18 @@ def _relation_outside_names(text: str, tokens: Sequence[Token], expression: Role
     Only with the map's names: "the bank behind Kiila", tagged as one figure, is read by
     :func:`~lang2ltl2_grounding.core.srer.parser.parse_expression` when the words between its
     figure and its ground lie outside every name the map knows, so "Cafe by the Sea" (a name)
-    stays one figure. Without names the tagger's reading stands: a name cannot be told apart.
+    stays one figure. Without names the tagger's reading stands (a name cannot be told
+    apart), unless the ground is a pronoun ("the bank near it"): then the relation is read,
+    and REG refuses the pronoun, so that the relation is never dropped without a word.
     """
-    if names is None:
-        return None
     start, end = expression.span
     whole = _substring(text, tokens, start, end)
     parsed = parse_expression(whole)
     if not parsed.relation or not parsed.figure or not all(parsed.grounds):
         return None
+    if names is None:
+        pronouns = all(g.lower() in _GROUND_PRONOUNS for g in parsed.grounds)
+        return parsed if pronouns else None
     offset = tokens[start].start
     figure_end = whole.find(parsed.figure) + len(parsed.figure)
     ground_start = whole.find(parsed.grounds[0], figure_end)

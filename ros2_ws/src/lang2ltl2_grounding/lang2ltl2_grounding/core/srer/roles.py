@@ -72,12 +72,18 @@ _RELATION = np.array([tag[2:] == "R" for tag in ROLE_TAGS])
 #: sense.
 TEMPORAL_WORDS = frozenset({"before", "after", "until", "then"})
 #: Words that are never part of a place outside a map name: negations and auxiliaries ("dont
-#: go into Starbucks", "don't ever go to ..."), and sign-offs ("the butcher shop pls").
+#: go into Starbucks", "don't ever go to ..."), sign-offs ("the butcher shop pls") and days
+#: ("Tonight I need you to ...").
 NEVER_PLACE_WORDS = frozenset({
     "don't", "dont", "doesn't", "doesnt", "won't", "wont", "can't", "cant", "cannot",
     "shouldn't", "shouldnt", "mustn't", "mustnt", "isn't", "never", "please", "pls", "plz",
-    "thanks", "thx", "thanx", "asap",
+    "thanks", "thx", "thanx", "asap", "tonight", "today", "tomorrow", "yesterday",
 })
+#: Personal pronouns: an expression whose figure is one is the speaker talking ("I mean on the
+#: far side of it"), not a place (``embedded``). A pronoun ground stays, and is refused by REG
+#: ("the bank near it": no landmark matches "it"), never dropped without a word.
+PRONOUNS = frozenset({"i", "me", "you", "we", "us", "they", "them", "he", "she", "him",
+                      "myself", "yourself", "ourselves"})
 #: Words before a full stop that make it an abbreviation, not a sentence end ("St. Paul").
 ABBREVIATIONS = frozenset({
     "st", "dr", "mt", "mr", "mrs", "ms", "jr", "sr", "ave", "rd", "blvd", "co", "inc", "ltd",
