@@ -117,7 +117,7 @@ class EmbeddedSpatialReferenceRecognizer:
         lifted = []
         for text, (tokens, found, names) in zip(texts, self._tag_many(texts), strict=True):
             found = [e for e in _without_leading_verb(tokens, found, names)
-                     if not _speaker_figure(tokens, e)]
+                     if not _speaker_figure(tokens, e) and not _no_noun(tokens, e, names)]
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
             parses = [self._parse(text, tokens, expression, names) for expression in found]
             lifted.append(lift(text, *_named_places(text, spans, parses)))
@@ -176,6 +176,29 @@ def _named_places(text: str, spans: list[tuple[int, int]], parses: list[ParsedEx
         joined_spans.append(span)
         joined_parses.append(parsed)
     return joined_spans, joined_parses
+
+
+#: Words that name nothing by themselves: an expression made only of them ("at some point",
+#: "before an earlier one", "bring us back there") is no place.
+_NOUNLESS_WORDS = PRONOUNS | frozenset({
+    "a", "an", "the", "some", "any", "each", "every", "all", "both", "either", "neither",
+    "another", "other", "later", "earlier", "back", "again",
+})
+#: Noun phrases of time and manner, never places ("at some point", "at all times").
+_TIME_PHRASES = frozenset({
+    "some point", "any point", "one point", "some time", "any time", "all times", "all time",
+    "the same time", "the end", "the moment", "the way", "the whole time", "the time",
+})
+
+
+def _no_noun(tokens: Sequence[Token], expression: RoleExpression,
+             names: tuple[np.ndarray, np.ndarray] | None) -> bool:
+    """Return whether an expression outside every name is no place (nounless, or a time)."""
+    start, end = expression.span
+    if names is not None and names[1][start:end].any():
+        return False
+    words = [tokens[p].text.lower() for p in range(start, end)]
+    return all(w in _NOUNLESS_WORDS for w in words) or " ".join(words) in _TIME_PHRASES
 
 
 def _speaker_figure(tokens: Sequence[Token], expression: RoleExpression) -> bool:
