@@ -253,6 +253,9 @@ def test_a_verb_opening_the_command_is_not_a_place(
     ("go to the sushi place called Ruk Sushi, then the bus stop", "go to a, then b",
      ["Ruk Sushi", "the bus stop"]),
     ("there's a pizza place named Domino's, go there", "there's a, go there", ["Domino's"]),
+    # "stop" after "bus" or "tram" is the noun, never the verb of "stop by"
+    ("Bus stop first. Then the bike to the left of the bank. Then the car.",
+     "a first. Then b. Then c.", ["Bus stop", "bike", "the car"]),
     # words that name nothing by themselves are no place ("at some point", "bring us back")
     ("stop at the bank, and at some point also get food from the cafe",
      "stop at a, and at some point also get food from b", ["the bank", "the cafe"]),

@@ -84,6 +84,8 @@ NEVER_PLACE_WORDS = frozenset({
 #: ("the bank near it": no landmark matches "it"), never dropped without a word.
 PRONOUNS = frozenset({"i", "me", "you", "we", "us", "they", "them", "he", "she", "him",
                       "myself", "yourself", "ourselves"})
+#: Nouns that make "stop" a noun after them ("the bus stop by the bank", not "stop by").
+STOP_COMPOUNDS = frozenset({"bus", "tram", "trolley", "trolleybus", "metro", "shuttle"})
 #: Words before a full stop that make it an abbreviation, not a sentence end ("St. Paul").
 ABBREVIATIONS = frozenset({
     "st", "dr", "mt", "mr", "mrs", "ms", "jr", "sr", "ave", "rd", "blvd", "co", "inc", "ltd",
@@ -197,6 +199,9 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     back = np.zeros((length, len(ROLE_TAGS)), dtype=np.int64)
     for position in range(1, length):
         allowed = ALLOWED if links is None else transitions[int(links[position])]
+        if (position < len(words) and words[position] == "stop"
+                and words[position - 1] in STOP_COMPOUNDS):
+            allowed = allowed & ALLOWED_CONTINUE  # "bus stop": one noun, one role run
         if dangling[position - 1]:
             allowed = allowed & ALLOWED_AFTER_DANGLING
         if side_to[position]:
