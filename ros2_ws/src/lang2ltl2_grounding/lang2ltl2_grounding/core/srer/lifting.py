@@ -74,6 +74,32 @@ def _repeated_mention(parsed: ParsedExpression, predicates: Sequence[SpatialPred
     return same[0] if len(same) == 1 else None
 
 
+def _new_symbol(used: set[str], predicates: Sequence[SpatialPredicate], expression: str) -> str:
+    """Return the next free symbol; raise UnsupportedCommandError when none is left."""
+    if len(used) == len(LIFTED_SYMBOLS):
+        names = ", ".join(repr(p.expression) for p in predicates)
+        raise UnsupportedCommandError(
+            f"the command names more than {len(LIFTED_SYMBOLS)} places ({names}, "
+            f"{expression!r}, ...); Lang2LTL's symbol set has {len(LIFTED_SYMBOLS)}: "
+            "split it into several commands"
+        )
+    return LIFTED_SYMBOLS[len(used)]
+
+
+def _predicate(symbol: str, expression: str, parsed: ParsedExpression) -> SpatialPredicate:
+    """Return an expression's predicate; raise when it gives a relation but no place."""
+    if parsed.relation and not all(parsed.grounds):
+        raise UnsupportedCommandError(
+            f"{expression!r} says {parsed.relation!r} but not of what; name the "
+            f"reference landmark, e.g. 'the car {parsed.relation} the bank'"
+        )
+    figure = parsed.figure
+    if parsed.relation and figure.lower() in ("the", "a", "an"):
+        figure = ""
+    return SpatialPredicate(symbol=symbol, expression=expression, relation=parsed.relation,
+                            figure=figure, grounds=parsed.grounds)
+
+
 def lift(command: str, spans: Sequence[tuple[int, int]],
          parses: Sequence[ParsedExpression | None] | None = None) -> LiftedCommand:
     """Return the lifted command for character ``spans`` (start, end) of the REs of ``command``.
@@ -108,36 +134,13 @@ def lift(command: str, spans: Sequence[tuple[int, int]],
             continue
         key = expression_key(expression)
         if key not in symbols:
-            parsed = parse_of[(start, end)] or parse_expression(expression)
-            repeated = _repeated_mention(parsed, predicates)
+            reading: ParsedExpression = parse_of[(start, end)] or parse_expression(expression)
+            repeated = _repeated_mention(reading, predicates)
             if repeated is not None:
                 symbols[key] = repeated
-        if key not in symbols:
-            if len(set(symbols.values())) == len(LIFTED_SYMBOLS):
-                names = ", ".join(repr(p.expression) for p in predicates)
-                raise UnsupportedCommandError(
-                    f"the command names more than {len(LIFTED_SYMBOLS)} places ({names}, "
-                    f"{expression!r}, ...); Lang2LTL's symbol set has {len(LIFTED_SYMBOLS)}: "
-                    "split it into several commands"
-                )
-            symbol = LIFTED_SYMBOLS[len(set(symbols.values()))]
-            symbols[key] = symbol
-            if parsed.relation and not all(parsed.grounds):
-                raise UnsupportedCommandError(
-                    f"{expression!r} says {parsed.relation!r} but not of what; name the "
-                    f"reference landmark, e.g. 'the car {parsed.relation} the bank'"
-                )
-            if parsed.relation and parsed.figure.lower() in ("the", "a", "an"):
-                parsed = ParsedExpression(parsed.relation, "", parsed.grounds)
-            predicates.append(
-                SpatialPredicate(
-                    symbol=symbol,
-                    expression=expression,
-                    relation=parsed.relation,
-                    figure=parsed.figure,
-                    grounds=parsed.grounds,
-                )
-            )
+            else:
+                symbols[key] = _new_symbol(set(symbols.values()), predicates, expression)
+                predicates.append(_predicate(symbols[key], expression, reading))
         # Punctuation stripped off the expression's ends stays in the lifted command.
         inner_start = command.index(expression, start)
         pieces.append(_outside_text(command[cursor:inner_start]))
