@@ -12,11 +12,19 @@ import numpy as np
 from lang2ltl2_grounding.core.srer.gazetteer import CONTINUE, NameGazetteer
 from lang2ltl2_grounding.core.srer.lexicon import READ_RELATION_PHRASES
 from lang2ltl2_grounding.core.srer.lifting import lift, validate_command
-from lang2ltl2_grounding.core.srer.parser import ParsedExpression, parse_expression
+from lang2ltl2_grounding.core.srer.parser import ParsedExpression
+from lang2ltl2_grounding.core.srer.places import (
+    NAMING_WORDS,
+    is_speaker,
+    named_places,
+    names_nothing,
+    relation_outside_names,
+    without_leading_verb,
+)
 from lang2ltl2_grounding.core.srer.relation_matcher import RelationMatcher
-from lang2ltl2_grounding.core.srer.roles import PRONOUNS, RoleExpression, canonical_relation
+from lang2ltl2_grounding.core.srer.roles import RoleExpression, canonical_relation
 from lang2ltl2_grounding.core.srer.tagger import DEFAULT_MODEL_PATH, SpanTagger
-from lang2ltl2_grounding.core.srer.text import Token, reading_words, tokenize
+from lang2ltl2_grounding.core.srer.text import Token, reading_words, span_text, tokenize
 from lang2ltl2_grounding.core.types import LiftedCommand
 
 if TYPE_CHECKING:
@@ -116,11 +124,11 @@ class EmbeddedSpatialReferenceRecognizer:
         texts = [validate_command(command) for command in commands]
         lifted = []
         for text, (tokens, found, names) in zip(texts, self._tag_many(texts), strict=True):
-            found = [e for e in _without_leading_verb(tokens, found, names)
-                     if not _speaker_figure(tokens, e) and not _no_noun(tokens, e, names)]
+            found = [e for e in without_leading_verb(tokens, found, names)
+                     if not is_speaker(tokens, e) and not names_nothing(tokens, e, names)]
             spans = [(tokens[e.span[0]].start, tokens[e.span[1] - 1].end) for e in found]
             parses = [self._parse(text, tokens, expression, names) for expression in found]
-            lifted.append(lift(text, *_named_places(text, spans, parses)))
+            lifted.append(lift(text, *named_places(text, spans, parses)))
         return lifted
 
     def _parse(self, text: str, tokens: Sequence[Token], expression: RoleExpression,
@@ -132,12 +140,12 @@ class EmbeddedSpatialReferenceRecognizer:
         start, end = expression.span
         links = None if names is None else names[0]
         if not expression.relation:
-            return _relation_outside_names(text, tokens, expression, names) or ParsedExpression(
-                "", _substring(text, tokens, start, end), ())
+            return relation_outside_names(text, tokens, expression, names) or ParsedExpression(
+                "", span_text(text, tokens, start, end), ())
         phrase = " ".join(tokens[p].text for p in expression.relation).replace(" - ", "-")
         grounds = [(s, e) for s, e in expression.grounds]
-        if phrase.lower() in _NAMING_WORDS and len(grounds) == 1:  # "a pizza place named X"
-            return ParsedExpression("", _substring(text, tokens, *grounds[0]), ())
+        if phrase.lower() in NAMING_WORDS and len(grounds) == 1:  # "a pizza place named X"
+            return ParsedExpression("", span_text(text, tokens, *grounds[0]), ())
         listed = canonical_relation(phrase, READ_RELATION_PHRASES)
         if listed == "between" and len(grounds) == 1:
             grounds = _split_at_and(tokens, *grounds[0], links) or grounds
@@ -145,124 +153,14 @@ class EmbeddedSpatialReferenceRecognizer:
             grounds = [(grounds[0][0], grounds[-1][1])]
         elif len(grounds) > 2:
             grounds = [grounds[0], (grounds[1][0], grounds[-1][1])]
-        whole = _substring(text, tokens, start, end)
+        whole = span_text(text, tokens, start, end)
         relation = self.relations.match(phrase, len(grounds), whole)
         figure = ""
         if expression.figure is not None:
-            figure = _strip_article(_substring(text, tokens, *expression.figure))
+            figure = _strip_article(span_text(text, tokens, *expression.figure))
         return ParsedExpression(
             relation, figure,
-            tuple(_strip_article(_substring(text, tokens, s, e)) for s, e in grounds))
-
-
-#: Grounds that point back instead of naming ("near it").
-_GROUND_PRONOUNS = frozenset({"it", "them", "this", "that", "there", "here", "this one",
-                              "that one"})
-#: Words between a description and the name it introduces ("the sushi place called Ruk").
-_NAMING_WORDS = frozenset({"called", "named", "known as", "by the name of"})
-
-
-def _named_places(text: str, spans: list[tuple[int, int]], parses: list[ParsedExpression]
-                  ) -> tuple[list[tuple[int, int]], list[ParsedExpression]]:
-    """Join "<description> called <name>" into one place, the name (its parse stands)."""
-    joined_spans: list[tuple[int, int]] = []
-    joined_parses: list[ParsedExpression] = []
-    for span, parsed in zip(spans, parses, strict=True):
-        if joined_spans and not parsed.relation and " ".join(
-                text[joined_spans[-1][1]:span[0]].lower().split()) in _NAMING_WORDS:
-            joined_spans[-1] = (joined_spans[-1][0], span[1])
-            joined_parses[-1] = parsed
-            continue
-        joined_spans.append(span)
-        joined_parses.append(parsed)
-    return joined_spans, joined_parses
-
-
-#: Words that name nothing by themselves: an expression made only of them ("at some point",
-#: "before an earlier one", "bring us back there") is no place.
-_NOUNLESS_WORDS = PRONOUNS | frozenset({
-    "a", "an", "the", "some", "any", "each", "every", "all", "both", "either", "neither",
-    "another", "other", "later", "earlier", "back", "again",
-})
-#: Noun phrases of time and manner, never places ("at some point", "at all times").
-_TIME_PHRASES = frozenset({
-    "some point", "any point", "one point", "some time", "any time", "all times", "all time",
-    "the same time", "the end", "the moment", "the way", "the whole time", "the time",
-})
-
-
-def _no_noun(tokens: Sequence[Token], expression: RoleExpression,
-             names: tuple[np.ndarray, np.ndarray] | None) -> bool:
-    """Return whether an expression outside every name is no place (nounless, or a time)."""
-    start, end = expression.span
-    if names is not None and names[1][start:end].any():
-        return False
-    words = [tokens[p].text.lower() for p in range(start, end)]
-    return all(w in _NOUNLESS_WORDS for w in words) or " ".join(words) in _TIME_PHRASES
-
-
-def _speaker_figure(tokens: Sequence[Token], expression: RoleExpression) -> bool:
-    """Return whether a relational expression's figure is a personal pronoun ("I ... of it")."""
-    if expression.figure is None or not expression.relation:
-        return False
-    start, end = expression.figure
-    return end - start == 1 and tokens[start].text.lower() in PRONOUNS
-
-
-def _without_leading_verb(tokens: Sequence[Token], found: list[RoleExpression],
-                          names: tuple[np.ndarray, np.ndarray] | None) -> list[RoleExpression]:
-    """Drop a one-word "place" that opens the command right before another: the verb.
-
-    "loop red pelican music, the sports shop and ..." is tagged "loop" | "red pelican music"
-    | ...; a command's first word, a verb by the lexicon (``acceptance.is_verb``), outside
-    every map name, with the next expression starting right after it, is the imperative.
-    """
-    from lang2ltl2_grounding.core.acceptance import is_verb
-
-    if len(found) < 2 or found[0].span != (0, 1) or found[1].span[0] != 1:
-        return found
-    word = tokens[0].text
-    if (names is not None and names[1][0]) or not word.isalpha() or not is_verb(word.lower()):
-        return found
-    return found[1:]
-
-
-def _relation_outside_names(text: str, tokens: Sequence[Token], expression: RoleExpression,
-                            names: tuple[np.ndarray, np.ndarray] | None
-                            ) -> ParsedExpression | None:
-    """Return the parser's reading of an expression the tagger gave no relation, or None.
-
-    Only with the map's names: "the bank behind Kiila", tagged as one figure, is read by
-    :func:`~lang2ltl2_grounding.core.srer.parser.parse_expression` when the words between its
-    figure and its ground lie outside every name the map knows, so "Cafe by the Sea" (a name)
-    stays one figure. Without names the tagger's reading stands (a name cannot be told
-    apart), unless the ground is a pronoun ("the bank near it"): then the relation is read,
-    and REG refuses the pronoun, so that the relation is never dropped without a word.
-    """
-    start, end = expression.span
-    whole = _substring(text, tokens, start, end)
-    parsed = parse_expression(whole)
-    if not parsed.relation or not parsed.figure or not all(parsed.grounds):
-        return None
-    if names is None:
-        pronouns = all(g.lower() in _GROUND_PRONOUNS for g in parsed.grounds)
-        return parsed if pronouns else None
-    offset = tokens[start].start
-    figure_end = whole.find(parsed.figure) + len(parsed.figure)
-    ground_start = whole.find(parsed.grounds[0], figure_end)
-    if figure_end < len(parsed.figure) or ground_start < 0:
-        return None
-    _, roles = names
-    for position in range(start, end):
-        inside = offset + figure_end <= tokens[position].start < offset + ground_start
-        if inside and roles[position]:
-            return None  # the relation's words belong to a name
-    return parsed
-
-
-def _substring(text: str, tokens: Sequence[Token], start: int, end: int) -> str:
-    """Return the command's text from token ``start`` to token ``end`` (exclusive)."""
-    return text[tokens[start].start: tokens[end - 1].end]
+            tuple(_strip_article(span_text(text, tokens, s, e)) for s, e in grounds))
 
 
 def _strip_article(phrase: str) -> str:

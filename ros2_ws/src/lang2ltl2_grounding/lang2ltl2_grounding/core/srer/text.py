@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["SHORTHAND", "TOKEN_PATTERN", "Token", "reading_words", "tokenize"]
+__all__ = ["SHORTHAND", "TOKEN_PATTERN", "Token", "reading_words", "span_text", "tokenize"]
 
 #: A word (letters/digits, with inner apostrophes, hyphens, dots, ampersands) or one symbol.
 TOKEN_PATTERN = r"\w+(?:['\u2019\-&.]\w+)*|[^\w\s]"
@@ -19,6 +20,11 @@ class Token:
     text: str
     start: int
     end: int
+
+
+def span_text(text: str, tokens: Sequence[Token], start: int, end: int) -> str:
+    """Return the command's text from token ``start`` to token ``end`` (exclusive)."""
+    return text[tokens[start].start: tokens[end - 1].end]
 
 
 def tokenize(command: str) -> list[Token]:
