@@ -69,7 +69,7 @@ def test_eight_clients_every_call_answered(graph: RunningGraph) -> None:
     # that never reached it (each answer is one "grounded", "cannot ground" or "internal
     # error grounding" line).
     log = grounding_log.read_bytes()[log_start:].decode(errors="replace")
-    answered_by_node = len(re.findall(ANSWER_LOG_LINE, log))
+    answered_by_node = len(ANSWER_LOG_LINE.findall(log))
     assert not result.lost, (
         f"lost {len(result.lost)}: {result.lost[:5]}; the grounding node answered "
         f"{answered_by_node} calls (warm-up included) of the soak's "

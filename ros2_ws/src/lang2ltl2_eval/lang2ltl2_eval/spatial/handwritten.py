@@ -252,10 +252,14 @@ def lift_truth(command: str, items: list[dict[str, Any]], symbol_of: dict[str, s
     its words, and the truth's own lifted command could not be translated to its formula.
     """
     taken: list[tuple[int, int, str]] = []  # (start, end, symbol), never overlapping
+
+    def take(match: re.Match[str], symbol: str) -> None:
+        if not any(s < match.end() and match.start() < e for s, e, _ in taken):
+            taken.append((match.start(), match.end(), symbol))
+
     for item in sorted(items, key=lambda e: -len(e["text"])):
         for match in re.finditer(re.escape(item["text"]), command, flags=re.IGNORECASE):
-            if not any(s < match.end() and match.start() < e for s, e, _ in taken):
-                taken.append((match.start(), match.end(), symbol_of[item["landmark"]]))
+            take(match, symbol_of[item["landmark"]])
     figures = [_figure_words(str(item.get("figure", ""))) for item in items
                if item.get("relation") and item.get("figure")]
     for item in items:
@@ -269,8 +273,7 @@ def lift_truth(command: str, items: list[dict[str, Any]], symbol_of: dict[str, s
         mention = re.compile(rf"\b(?:the same|the|that|this)\s+{re.escape(figure)}\b",
                              re.IGNORECASE)
         for match in mention.finditer(command, first_end):
-            if not any(s < match.end() and match.start() < e for s, e, _ in taken):
-                taken.append((match.start(), match.end(), symbol))
+            take(match, symbol)
     lifted = command
     for start, end, symbol in sorted(taken, reverse=True):
         lifted = lifted[:start] + symbol + lifted[end:]

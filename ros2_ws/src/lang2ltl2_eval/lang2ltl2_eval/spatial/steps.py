@@ -140,9 +140,8 @@ def _strip_landmarks(landmarks: Iterable[Landmark], kept: str,
         return list(landmarks)
     if kept == "drawn_captions":
         objects = {i: f for i, f in (drawn or {}).items() if f.image_kind == "object"}
-        return [replace(landmark, captions=(*landmark.captions, _drawn_caption(objects[i])))
-                if i in objects and not landmark.name else landmark
-                for i, landmark in ((lm.id, lm) for lm in landmarks)]
+        return [replace(lm, captions=(*lm.captions, _drawn_caption(objects[lm.id])))
+                if lm.id in objects and not lm.name else lm for lm in landmarks]
     if kept == "no_captions":
         return [replace(landmark, captions=()) for landmark in landmarks]
     if kept == "captions":

@@ -42,13 +42,18 @@ def _outside_text(text: str) -> str:
     return _SYMBOL_WORD.sub(lambda m: "an" if m.group(1).lower() == "a" else "", text)
 
 
+def _without_opening(phrase: str, openings: Sequence[str]) -> str:
+    """Return the phrase lower-cased, single-spaced, without the first opening it starts with."""
+    key = " ".join(phrase.lower().split())
+    for opening in openings:
+        if key.startswith(opening) and len(key) > len(opening):
+            return key[len(opening):]
+    return key
+
+
 def expression_key(expression: str) -> str:
     """Return the identity of an expression for symbol sharing: lower case, no article."""
-    key = " ".join(expression.lower().split())
-    for article in _ARTICLES:
-        if key.startswith(article) and len(key) > len(article):
-            return key[len(article):]
-    return key
+    return _without_opening(expression, _ARTICLES)
 
 
 def mention_key(phrase: str) -> str:
@@ -56,11 +61,7 @@ def mention_key(phrase: str) -> str:
 
     "the kiosk", "that kiosk", "this kiosk", "the same kiosk" and "kiosk" share "kiosk".
     """
-    key = " ".join(phrase.lower().split())
-    for determiner in _MENTION_DETERMINERS:
-        if key.startswith(determiner) and len(key) > len(determiner):
-            return key[len(determiner):]
-    return key
+    return _without_opening(phrase, _MENTION_DETERMINERS)
 
 
 def _repeated_mention(parsed: ParsedExpression, predicates: Sequence[SpatialPredicate]
@@ -74,16 +75,16 @@ def _repeated_mention(parsed: ParsedExpression, predicates: Sequence[SpatialPred
     return same[0] if len(same) == 1 else None
 
 
-def _new_symbol(used: set[str], predicates: Sequence[SpatialPredicate], expression: str) -> str:
-    """Return the next free symbol; raise UnsupportedCommandError when none is left."""
-    if len(used) == len(LIFTED_SYMBOLS):
+def _new_symbol(predicates: Sequence[SpatialPredicate], expression: str) -> str:
+    """Return the next free symbol (one per predicate); raise when none is left."""
+    if len(predicates) == len(LIFTED_SYMBOLS):
         names = ", ".join(repr(p.expression) for p in predicates)
         raise UnsupportedCommandError(
             f"the command names more than {len(LIFTED_SYMBOLS)} places ({names}, "
             f"{expression!r}, ...); Lang2LTL's symbol set has {len(LIFTED_SYMBOLS)}: "
             "split it into several commands"
         )
-    return LIFTED_SYMBOLS[len(used)]
+    return LIFTED_SYMBOLS[len(predicates)]
 
 
 def _predicate(symbol: str, expression: str, parsed: ParsedExpression) -> SpatialPredicate:
@@ -139,7 +140,7 @@ def lift(command: str, spans: Sequence[tuple[int, int]],
             if repeated is not None:
                 symbols[key] = repeated
             else:
-                symbols[key] = _new_symbol(set(symbols.values()), predicates, expression)
+                symbols[key] = _new_symbol(predicates, expression)
                 predicates.append(_predicate(symbols[key], expression, reading))
         # Punctuation stripped off the expression's ends stays in the lifted command.
         inner_start = command.index(expression, start)

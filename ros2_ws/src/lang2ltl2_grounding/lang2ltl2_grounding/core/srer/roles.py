@@ -174,20 +174,20 @@ def decode_tags(log_probabilities: np.ndarray, links: np.ndarray | None = None,
     # followed by a capitalized word (not after an abbreviation), outside a name: no
     # expression goes on over the end of a sentence ("... Royal Palace Hotel? Bagels", "east
     # of Iso Fusion. Don't ..."). Negations, auxiliaries and sign-offs are never in a place.
-    sentence_ends = np.array([index for index, word in enumerate(words)
-                              if outside_names[index] and (
-                                  word in ("?", "!", ";") or word in NEVER_PLACE_WORDS
-                                  or _ends_sentence(tokens or [], index))], dtype=np.int64)
+    outside_always = np.array([index for index, word in enumerate(words)
+                               if outside_names[index] and (
+                                   word in ("?", "!", ";") or word in NEVER_PLACE_WORDS
+                                   or _ends_sentence(tokens or [], index))], dtype=np.int64)
     side_to = [word == "to" and index + 2 < len(words) and words[index + 1] == "the"
                and words[index + 2] in SIDE_WORDS for index, word in enumerate(words)]
     side_to += [False] * (length - len(side_to))
     named = name_roles is not None and bool(name_roles.any())
-    if temporal.size or named or sentence_ends.size:
+    if temporal.size or named or outside_always.size:
         log_probabilities = log_probabilities.copy()  # the caller's scores stay as they are
     if temporal.size:
         log_probabilities[np.ix_(temporal, _RELATION)] = -np.inf
-    if sentence_ends.size:
-        log_probabilities[np.ix_(sentence_ends, _INSIDE)] = -np.inf
+    if outside_always.size:
+        log_probabilities[np.ix_(outside_always, _INSIDE)] = -np.inf
     if named:
         assert name_roles is not None
         inside = name_roles >= 1

@@ -34,8 +34,8 @@ def tokenize(command: str) -> list[Token]:
 
 #: Texting shorthand, spelled out for the tagger ("the bike n the bus stop", "til i say so").
 SHORTHAND = {"n": "and", "til": "until", "till": "until", "b4": "before", "thru": "through",
-             "u": "you", "ur": "your", "r": "are", "w/": "with", "bc": "because", "cuz": "because"}
-#: Words after which a lone "2" is "to" ("go 2 the car"), not a number.
+             "u": "you", "ur": "your", "r": "are", "bc": "because", "cuz": "because"}
+#: Words before which a lone "2" is "to" ("go 2 the car"), not a number.
 _AFTER_TO = frozenset({"the", "a", "an", "my", "your", "that", "this"})
 
 
